@@ -1,0 +1,256 @@
+/* ----------------------------------------------------------------------
+   liggghts-sinter: fix sinter/temperature (see the header for the syntax)
+------------------------------------------------------------------------- */
+
+#include "fix_sinter_temperature.h"
+#include "atom.h"
+#include "comm.h"
+#include "error.h"
+#include "fix_property_atom.h"
+#include "force.h"
+#include "modify.h"
+#include "update.h"
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+
+namespace {
+const double KELVIN_OFFSET = 273.15;
+
+// strict number parsing: "ERROR: fix sinter/temperature: <what> expects a number, got '<s>'"
+double number(Error *error, const char *s, const char *what)
+{
+  char *end = NULL;
+  const double v = strtod(s, &end);
+  if (end == s || *end != '\0' || !std::isfinite(v)) {
+    char msg[256];
+    snprintf(msg, sizeof(msg), "fix sinter/temperature: %s expects a number, got '%s'", what, s);
+    error->all(FLERR, msg);
+  }
+  return v;
+}
+}
+
+FixSinterTemperature::FixSinterTemperature(LAMMPS *lmp, int narg, char **arg) :
+  Fix(lmp, narg, arg), t_(0.0), T_(0.0), Tref_(293.15), expand_(false), fix_rref_(NULL), rref_name_(NULL)
+{
+  scalar_flag = 1;
+  vector_flag = 1;
+  size_vector = 5;
+  global_freq = 1;
+  extscalar = 0;
+  extvector = 0;
+  restart_global = 1;
+
+  int iarg = 3;
+  bool have_program = false;
+  const int ntypes = atom->ntypes;
+  alpha_.assign(ntypes + 1, 0.0);
+  while (iarg < narg) {
+    const char *kw = arg[iarg];
+    const bool more1 = iarg + 1 < narg;
+    if (strcmp(kw, "start") == 0 && more1) {
+      check(program_.start(number(error, arg[iarg + 1], "start")));
+      have_program = true;
+      iarg += 2;
+    } else if (strcmp(kw, "ramp") == 0 && iarg + 3 < narg && have_program) {
+      const double Tend = number(error, arg[iarg + 1], "ramp");
+      const double v = number(error, arg[iarg + 3], arg[iarg + 2]);
+      if (strcmp(arg[iarg + 2], "rate") == 0) check(program_.ramp_rate(Tend, v));
+      else if (strcmp(arg[iarg + 2], "time") == 0) check(program_.ramp_time(Tend, v));
+      else error->all(FLERR, "fix sinter/temperature: ramp T_end needs 'rate R' (K/s) or 'time t' (s)");
+      iarg += 4;
+    } else if (strcmp(kw, "hold") == 0 && more1 && have_program) {
+      check(program_.hold(number(error, arg[iarg + 1], "hold")));
+      iarg += 2;
+    } else if (strcmp(kw, "file") == 0 && more1 && !have_program) {
+      read_program_file(arg[iarg + 1]);
+      have_program = true;
+      iarg += 2;
+    } else if (strcmp(kw, "expansion") == 0) {
+      if (iarg + ntypes >= narg)
+        error->all(FLERR, "fix sinter/temperature: expansion needs one coefficient [1/K] per atom type");
+      for (int t = 1; t <= ntypes; ++t) {
+        alpha_[t] = number(error, arg[iarg + t], "expansion");
+        if (alpha_[t] < 0.0 || alpha_[t] > 1e-3) {
+          char msg[200];
+          snprintf(msg, sizeof(msg), "fix sinter/temperature: expansion coefficient of type %d is %g 1/K, must be in [0, 1e-3]", t, alpha_[t]);
+          error->all(FLERR, msg);
+        }
+      }
+      expand_ = true;
+      iarg += ntypes + 1;
+    } else if (strcmp(kw, "reference") == 0 && more1) {
+      Tref_ = number(error, arg[iarg + 1], "reference");
+      if (!(Tref_ > 0.0)) error->all(FLERR, "fix sinter/temperature: reference temperature must be > 0 K");
+      iarg += 2;
+    } else if (!have_program) {
+      error->all(FLERR, "fix sinter/temperature: the program must begin with 'start T0' or 'file PATH'");
+    } else {
+      char msg[200];
+      snprintf(msg, sizeof(msg), "fix sinter/temperature: unknown or incomplete keyword '%s'", kw);
+      error->all(FLERR, msg);
+    }
+  }
+  if (!have_program) error->all(FLERR, "fix sinter/temperature: empty temperature program: give 'start T0' and segments, or 'file PATH'");
+  check(program_.finish());
+  T_ = program_.temperature(0.0);
+
+  if (expand_) {
+    if (!atom->radius_flag || !atom->rmass_flag)
+      error->all(FLERR, "fix sinter/temperature expansion needs atom_style sphere/granular (radius and rmass)");
+    rad_mass_vary_flag = 1;     // radius, rmass, density forward-communicated; neighbour check sees growth
+  }
+}
+
+void FixSinterTemperature::check(const std::string &msg)
+{
+  if (!msg.empty()) error->all(FLERR, ("fix sinter/temperature: " + msg).c_str());
+}
+
+void FixSinterTemperature::read_program_file(const char *path)
+{
+  FILE *fp = fopen(path, "r");
+  if (!fp) {
+    char msg[512];
+    snprintf(msg, sizeof(msg), "fix sinter/temperature: cannot open program file '%s'", path);
+    error->all(FLERR, msg);
+  }
+  char line[1024];
+  int lineno = 0;
+  while (fgets(line, sizeof(line), fp)) {
+    ++lineno;
+    char *hash = strchr(line, '#');
+    if (hash) *hash = '\0';
+    if (strspn(line, " \t\r\n") == strlen(line)) continue;   // blank or comment line
+    double t, T;
+    char extra[2];
+    const int n = sscanf(line, "%lf %lf %1s", &t, &T, extra);
+    std::string err = n == 2 ? program_.add_point(t, T) : "expected two numbers 'time_s temperature_K'";
+    if (!err.empty()) {
+      fclose(fp);
+      char msg[700];
+      snprintf(msg, sizeof(msg), "fix sinter/temperature: %s line %d: %s", path, lineno, err.c_str());
+      error->all(FLERR, msg);
+    }
+  }
+  fclose(fp);
+}
+
+// the per-atom reference radius lives in a fix property/atom: migrates with atoms, goes into restarts
+void FixSinterTemperature::post_create()
+{
+  if (!expand_) return;
+  std::string name = std::string("sinterRefRadius_") + id;
+  rref_name_ = new char[name.size() + 1];
+  strcpy(rref_name_, name.c_str());
+  fix_rref_ = static_cast<FixPropertyAtom *>(modify->find_fix_property(rref_name_, "property/atom", "scalar", 0, 0, style, false));
+  if (!fix_rref_) {
+    const char *fixarg[9] = {rref_name_, "all", "property/atom", rref_name_, "scalar", "yes", "no", "no", "0."};
+    fix_rref_ = modify->add_fix_property_atom(9, const_cast<char **>(fixarg), style);
+  }
+}
+
+int FixSinterTemperature::setmask()
+{
+  return POST_INTEGRATE;
+}
+
+void FixSinterTemperature::init()
+{
+  if (expand_) {
+    fix_rref_ = static_cast<FixPropertyAtom *>(modify->find_fix_property(rref_name_, "property/atom", "scalar", 0, 0, style));
+  }
+}
+
+double FixSinterTemperature::expansion_factor(int type, double T) const
+{
+  return 1.0 + alpha_[type] * (T - Tref_);
+}
+
+// T at the current program time; radii r = r_ref (1 + alpha (T - Tref)), mass kept
+void FixSinterTemperature::apply_temperature()
+{
+  T_ = program_.temperature(t_);
+  if (!expand_) return;
+  double *rref = fix_rref_->vector_atom;
+  double *radius = atom->radius, *rmass = atom->rmass, *density = atom->density;
+  const int *type = atom->type, *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  for (int i = 0; i < nlocal; ++i) {
+    if (!(mask[i] & groupbit)) continue;
+    if (rref[i] == 0.0) rref[i] = radius[i];          // new atom: its radius is taken at Tref
+    radius[i] = rref[i] * expansion_factor(type[i], T_);
+    density[i] = rmass[i] / (4.0 * M_PI / 3.0 * radius[i] * radius[i] * radius[i]);
+  }
+}
+
+void FixSinterTemperature::setup(int)
+{
+  apply_temperature();
+}
+
+void FixSinterTemperature::post_integrate()
+{
+  t_ += update->dt;
+  apply_temperature();
+}
+
+double FixSinterTemperature::compute_scalar()
+{
+  return T_;
+}
+
+double FixSinterTemperature::compute_vector(int n)
+{
+  switch (n) {
+    case 0: return T_;
+    case 1: return program_.segment(t_);
+    case 2: return t_;
+    case 3: return program_.slope(t_);
+    default: return T_ - KELVIN_OFFSET;
+  }
+}
+
+// largest radius a particle of this type reaches over the whole program (neighbour cut-off)
+double FixSinterTemperature::max_rad(int type)
+{
+  if (!expand_ || type < 1 || type >= static_cast<int>(alpha_.size())) return 0.0;
+  const double *rref = fix_rref_ ? fix_rref_->vector_atom : NULL;
+  double rmax = 0.0;
+  for (int i = 0; i < atom->nlocal; ++i) {
+    if (atom->type[i] != type || !(atom->mask[i] & groupbit)) continue;
+    const double r0 = (rref && rref[i] > 0.0) ? rref[i] : atom->radius[i];
+    if (r0 > rmax) rmax = r0;
+  }
+  double rmax_all = 0.0;
+  MPI_Allreduce(&rmax, &rmax_all, 1, MPI_DOUBLE, MPI_MAX, world);
+  const double f = expansion_factor(type, program_.max_temperature());
+  const double fmin = expansion_factor(type, program_.min_temperature());
+  return rmax_all * (f > fmin ? f : fmin);
+}
+
+void FixSinterTemperature::write_restart(FILE *fp)
+{
+  double list[3] = {t_, static_cast<double>(program_.n_segments()), program_.end_time()};
+  if (comm->me == 0) {
+    int size = sizeof(list);
+    fwrite(&size, sizeof(int), 1, fp);
+    fwrite(list, sizeof(double), 3, fp);
+  }
+}
+
+void FixSinterTemperature::restart(char *buf)
+{
+  const double *list = reinterpret_cast<double *>(buf);
+  t_ = list[0];
+  if (static_cast<int>(list[1]) != program_.n_segments() || list[2] != program_.end_time())
+    error->warning(FLERR, "fix sinter/temperature: the program differs from the one in the restart file; "
+                          "continuing the new program at the saved program time");
+  T_ = program_.temperature(t_);
+}

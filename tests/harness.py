@@ -1,0 +1,101 @@
+"""Running the built `liggghts` from tests: write an input script into a folder, run it
+(1 or more MPI ranks) with a timeout, and read its log and dumps back through postproc."""
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import postproc
+
+REPO = Path(__file__).resolve().parents[1]
+MATERIALS = REPO / "examples" / "materials"
+
+
+def liggghts_binary() -> Path:
+    path = Path(os.environ.get("LIGGGHTS_BIN", REPO / "build" / "bin" / "liggghts"))
+    if not path.exists():
+        raise FileNotFoundError(f"liggghts binary not found at {path}: run ./run_tests.sh (it builds first)")
+    return path
+
+
+def mpi_env() -> dict:
+    env = dict(os.environ)
+    # Open MPI refuses root unless told; these are harmless when not root.
+    env.setdefault("OMPI_ALLOW_RUN_AS_ROOT", "1")
+    env.setdefault("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+    env.setdefault("OMPI_MCA_rmaps_base_oversubscribe", "1")
+    env.setdefault("OMPI_MCA_btl_vader_single_copy_mechanism", "none")
+    return env
+
+
+@dataclass
+class Run:
+    folder: Path
+    returncode: int
+    stdout: str
+    log_path: Path
+    thermo: list = field(default_factory=list)
+
+    def tail(self, n: int = 25) -> str:
+        text = self.log_path.read_text(errors="replace") if self.log_path.exists() else self.stdout
+        return "\n".join(text.splitlines()[-n:])
+
+    def error_lines(self) -> list[str]:
+        return [line for line in self.stdout.splitlines() if line.startswith("ERROR")]
+
+
+class LiggghtsFailed(AssertionError):
+    pass
+
+
+def run_liggghts(script: str, folder: Path, nprocs: int = 1, variables: dict | None = None,
+                 timeout: float = 600, expect_fail: bool = False) -> Run:
+    """Write `script` to folder/in.test and run it. Raises LiggghtsFailed with the log's last
+    lines unless the run ends as expected (exit 0, or with expect_fail an ERROR)."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "in.test").write_text(script)
+    cmd = [str(liggghts_binary()), "-in", "in.test", "-log", "log.liggghts", "-echo", "none"]
+    for k, v in (variables or {}).items():
+        cmd += ["-var", str(k), str(v)]
+    if nprocs > 1:
+        cmd = [shutil.which("mpirun") or "mpirun", "-np", str(nprocs)] + cmd
+    try:
+        proc = subprocess.run(cmd, cwd=folder, env=mpi_env(), capture_output=True, text=True, timeout=timeout)
+    except subprocess.TimeoutExpired as exc:
+        out = exc.stdout.decode(errors="replace") if isinstance(exc.stdout, bytes) else (exc.stdout or "")
+        raise LiggghtsFailed(f"liggghts timed out after {timeout} s in {folder}; last output:\n"
+                             + "\n".join(out.splitlines()[-25:])) from None
+    run = Run(folder, proc.returncode, proc.stdout + proc.stderr, folder / "log.liggghts")
+    failed = proc.returncode != 0 or any(line.startswith("ERROR") for line in run.stdout.splitlines())
+    if expect_fail:
+        if not failed:
+            raise LiggghtsFailed(f"liggghts was expected to fail but did not; last lines:\n{run.tail()}")
+        return run
+    if failed:
+        raise LiggghtsFailed(f"liggghts failed (exit {proc.returncode}) in {folder}; last lines:\n{run.tail()}")
+    run.thermo = postproc.read_log(run.log_path)
+    return run
+
+
+# --- common input snippets --------------------------------------------------------------------
+
+def header(box: float = 1e-5, boundary: str = "f f f", skin: float = 5e-7, ntypes: int = 3) -> str:
+    return f"""atom_style granular
+atom_modify map array
+boundary {boundary}
+newton off
+communicate single vel yes
+units si
+region box block -{box} {box} -{box} {box} -{box} {box} units box
+create_box {ntypes} box
+neighbor {skin} bin
+neigh_modify delay 0
+"""
+
+
+def materials(name: str = "nial_al2o3") -> str:
+    return f"include {MATERIALS / (name + '.in')}\n"

@@ -1,0 +1,128 @@
+"""The sintering contact law (normal_model_sinter.h) on two-particle systems, each checked
+against an independent calculation: reference_two_particle.py (scipy) or a hand formula."""
+import math
+
+import numpy as np
+import pytest
+
+import reference_two_particle as ref
+from two_particle import TwoParticle
+
+T_SINTER = 1673.15
+D0_SCALE = 1e4          # speeds diffusion up so a whole neck grows in ~1e5 steps (time scaling)
+NIAL_D0 = {"D0_11": 2.55e-5 * D0_SCALE}
+
+
+def compare_with_reference(tp: TwoParticle, pair: ref.Pair, folder, variables, D0_scale=D0_SCALE, T=T_SINTER):
+    h = tp.run(folder, variables=variables)
+    m1, m2 = h.m1.iloc[0], h.m2.iloc[0]
+    sol, t_switch, a_max = ref.integrate(pair, T, tp.r1, tp.r2, m1, m2, tp.u0, tp.steps * tp.dt,
+                                         load=tp.load, D0_scale=D0_scale)
+    sint = h[(h.state == 1) & (h.time > 0)]
+    assert len(sint) > 20, "too few sintering frames to compare"
+    y = sol.sol(sint.time.to_numpy())
+    rel_a = np.abs(sint.neck.to_numpy() / y[3] - 1)
+    rel_u = np.abs(sint.u.to_numpy() / y[0] - 1)
+    return h, t_switch, a_max, rel_a, rel_u
+
+
+# (r1, r2, load, dt, steps, dump interval): loaded pairs sinter ~30x faster, so finer steps
+@pytest.mark.parametrize("r1,r2,load,dt,steps,every", [
+    (2e-6, 2e-6, 0.0, 2.5e-6, 480000, 400), (2e-6, 2e-6, 1e-4, 1e-6, 150000, 50),
+    (3e-6, 1.5e-6, 1e-4, 1e-6, 150000, 50), (3e-6, 1.5e-6, 0.0, 2.5e-6, 480000, 400)],
+    ids=["equal-free", "equal-load", "unequal-load", "unequal-free"])
+def test_like_pair_follows_eq_4_to_14(tmp_path, r1, r2, load, dt, steps, every):
+    tp = TwoParticle(r1=r1, r2=r2, load=load, dt=dt, steps=steps, every=every)
+    h, t_switch, a_max, rel_a, rel_u = compare_with_reference(tp, ref.NIAL_NIAL, tmp_path, NIAL_D0)
+    assert rel_a.max() <= 0.01, f"neck radius off by {rel_a.max():.3%}"
+    assert rel_u.max() <= 0.01, f"overlap off by {rel_u.max():.3%}"
+    assert t_switch is not None and t_switch < tp.steps * tp.dt, "reference never reached a_max"
+    first_bond = h[h.state == 2].time.min()
+    assert abs(first_bond / t_switch - 1) <= 0.01, (first_bond, t_switch)
+    # the bond keeps the neck it had at a_max
+    assert h[h.state == 2].neck.iloc[-1] == pytest.approx(a_max, rel=0.01)
+
+
+def test_arrhenius_rate_ratio(tmp_path):
+    """At the same neck radius (hence the same driving force and viscosity factor a^4), the
+    viscous approach rate du_v/dt scales as D_eff(T1)/D_eff(T2), Eq. (8)-(10)."""
+    rates = {}
+    for T in (1673.15, 1573.15):
+        tp = TwoParticle(program=f"start {T} hold 1e9", steps=20000, every=10)
+        h = tp.run(tmp_path / str(T), variables={"D0_11": 2.55e-5 * 1e3})
+        s = h[(h.time > 0) & (h.state == 1)]
+        a, uv, t = s.neck.to_numpy(), s.uv.to_numpy(), s.time.to_numpy()
+        rate = np.gradient(uv, t)
+        target = 0.4 * min(tp.r1, tp.r2)
+        assert a[-1] > target
+        rates[T] = np.interp(target, a, rate)
+    D_hot, D_cold = ref.NIAL_NIAL.D_eff(1673.15), ref.NIAL_NIAL.D_eff(1573.15)
+    assert rates[1673.15] / rates[1573.15] == pytest.approx(D_hot / D_cold, rel=0.01)
+    assert D_hot / D_cold > 2.0      # the test means something: the two rates differ
+
+
+def test_mixed_pair_no_driving_force(tmp_path):
+    free = TwoParticle(type1=1, type2=2, steps=20000, every=500).run(tmp_path / "free", variables={"D0_12": 3e-2 * D0_SCALE})
+    assert (free[free.time > 0].state == 1).all()
+    assert free.u.iloc[-1] <= free.u.iloc[0] * 1.0001, "mixed pair approached without load"
+    necks = free[free.time > 0].neck
+    assert necks.iloc[-1] <= necks.iloc[0] * 1.0001
+
+
+def test_mixed_pair_viscous_approach_under_load(tmp_path):
+    tp = TwoParticle(type1=1, type2=2, load=1e-4, dt=5e-6, steps=120000, every=400)
+    h, t_switch, a_max, rel_a, rel_u = compare_with_reference(tp, ref.NIAL_AL2O3, tmp_path, {"D0_12": 3e-2 * D0_SCALE})
+    assert rel_a.max() <= 0.01 and rel_u.max() <= 0.01, (rel_a.max(), rel_u.max())
+    assert h.u.iloc[-1] > 5 * tp.u0, "no viscous approach under load"
+
+
+def test_compaction_elastic_force_eq1(tmp_path):
+    """Below the activation temperature: a static load P gives the Hertz overlap (P/K)^(2/3)."""
+    P = 1e-3
+    tp = TwoParticle(program="start 293.15 hold 1e9", load=P, steps=40000, every=1000, u0_ratio=1e-4)
+    h = tp.run(tmp_path)
+    E = ref.NIAL_NIAL.E_eff
+    K = 4 / 3 * E * math.sqrt(tp.r1 * tp.r2 / (tp.r1 + tp.r2))
+    assert (h.state.dropna() == 0).all()
+    assert h.u.iloc[-1] == pytest.approx((P / K) ** (2 / 3), rel=1e-3)
+
+
+def test_compaction_restitution(tmp_path):
+    """Normal impact: rebound/impact speed equals the integrated Kelvin-Voigt Hertz law, Eq. (1)."""
+    v0 = 0.05
+    r = 2e-6
+    tp = TwoParticle(program="start 293.15 hold 1e9", steps=4000, every=4000, u0_ratio=-0.01, dt=2e-7)
+    script = tp.script().replace("velocity all set 0.0 0 0 units box",
+                                 f"velocity g1 set 0 0 {v0 / 2} units box\nvelocity g2 set 0 0 {-v0 / 2} units box")
+    script = script.replace("thermo_style custom step time f_temp", "variable vrel equal vz[2]-vz[1]\nthermo_style custom step time f_temp v_vrel")
+    from harness import run_liggghts
+    run = run_liggghts(script, tmp_path)
+    v_end = run.thermo[-1]["vrel"].iloc[-1]
+    m = 5.91e13 * 4 / 3 * math.pi * r ** 3
+    e_ref = ref.hertz_impact(ref.NIAL_NIAL.E_eff, r / 2, m / 2, 0.5, v0)
+    assert v_end / v0 == pytest.approx(e_ref, rel=0.005)
+    assert 0.3 < e_ref < 0.7
+
+
+def test_cooling_bond_carries_tension_and_is_symmetric(tmp_path):
+    """Sinter briefly, cool (all sintering contacts become bonds), then pull: the bond holds,
+    stretches by P / (2 E a) from its rest overlap, and forces obey Newton's third law."""
+    program = "start 1673.15 hold 0.05 ramp 1573.15 rate 2000"
+    P = 2e-5
+    results = {}
+    for order in ((1, 2), (2, 1)):
+        tp = TwoParticle(type1=order[0], type2=order[1], program=program, tension=P, tension_from=30000,
+                         steps=60000, every=500, load=1e-4)
+        tp_script_vars = {"D0_12": 3e-2 * D0_SCALE}
+        h = tp.run(tmp_path / f"{order[0]}{order[1]}", variables=tp_script_vars)
+        results[order] = h
+        last = h.iloc[-1]
+        assert last.state == 2, "contact did not become a bond on cooling"
+        E = ref.NIAL_AL2O3.E_eff
+        assert last.u == pytest.approx(last.uv - P / (2 * E * last.neck), rel=1e-3), "bond stretch != P/(2 E a)"
+        assert last.u < last.uv, "the pull did not stretch the bond"
+        # Newton's third law on the particles (only contact + external forces act)
+        assert last.fz1 == pytest.approx(-last.fz2, rel=1e-9, abs=1e-12)
+    a, b = results[(1, 2)], results[(2, 1)]
+    np.testing.assert_allclose(a.neck.to_numpy(), b.neck.to_numpy(), rtol=1e-12)
+    np.testing.assert_allclose(a.u.to_numpy(), b.u.to_numpy(), rtol=1e-9)

@@ -1,0 +1,96 @@
+"""Two-particle LIGGGHTS runs for the contact-law tests: one input script, parametrised."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+import postproc
+from harness import header, materials, run_liggghts
+
+LOCAL_COLUMNS = ["id1", "id2", "periodic", "state", "neck", "uv", "pair"]
+
+
+@dataclass
+class TwoParticle:
+    type1: int = 1
+    type2: int = 1
+    r1: float = 2e-6
+    r2: float = 2e-6
+    density: float = 5.91e13          # mass-scaled NiAl (x1e10): keeps 1e-5 s steps stable
+    u0_ratio: float = 2e-3            # initial overlap / r_min
+    program: str = "start 1673.15 hold 1e9"
+    expansion: str = ""
+    load: float = 0.0                 # compressive force on each particle [N]
+    tension: float = 0.0              # tensile force on each particle [N], from step `tension_from`
+    tension_from: int = 0
+    dt: float = 1e-5
+    steps: int = 10000
+    every: int = 100
+    drift: float = 0.0                # common x velocity [m/s] (to cross processor boundaries)
+    boundary: str = "f f f"
+    box: float = 1e-5
+
+    @property
+    def u0(self) -> float:
+        return self.u0_ratio * min(self.r1, self.r2)
+
+    def script(self) -> str:
+        d = self.r1 + self.r2 - self.u0
+        x0 = -0.5 * self.box if self.drift else 0.0
+        s = header(box=self.box, boundary=self.boundary) + materials()
+        s += f"""pair_style gran model sinter tangential history
+pair_coeff * *
+create_atoms {self.type1} single {x0} 0 {-d / 2} units box
+create_atoms {self.type2} single {x0} 0 {d / 2} units box
+set atom 1 diameter {2 * self.r1} density {self.density}
+set atom 2 diameter {2 * self.r2} density {self.density}
+group g1 id 1
+group g2 id 2
+velocity all set {self.drift} 0 0 units box
+fix temp all sinter/temperature {self.program} {self.expansion}
+fix integr all nve/sphere
+timestep {self.dt}
+compute cpgl all pair/gran/local id history
+thermo_style custom step time f_temp
+thermo {max(self.steps // 10, 1)}
+dump dp all custom {self.every} particles.dump id type x y z radius mass fx fy fz
+dump_modify dp sort id format "%d %d %.16g %.16g %.16g %.16g %.16g %.16g %.16g %.16g"
+dump dl all local {self.every} contacts.dump c_cpgl[1] c_cpgl[2] c_cpgl[3] c_cpgl[4] c_cpgl[5] c_cpgl[6] c_cpgl[7]
+dump_modify dl format "%.16g %.16g %.16g %.16g %.16g %.16g %.16g"
+"""
+        if self.load:
+            s += f"fix load1 g1 addforce 0 0 {self.load}\nfix load2 g2 addforce 0 0 {-self.load}\n"
+        if self.tension:
+            s += f"run {self.tension_from}\n"
+            if self.load:
+                s += "unfix load1\nunfix load2\n"
+            s += f"fix pull1 g1 addforce 0 0 {-self.tension}\nfix pull2 g2 addforce 0 0 {self.tension}\n"
+            s += f"run {self.steps - self.tension_from}\n"
+        else:
+            s += f"run {self.steps}\n"
+        return s
+
+    def run(self, folder, nprocs: int = 1, variables: dict | None = None, **kw):
+        run_liggghts(self.script(), folder, nprocs=nprocs, variables=variables, **kw)
+        return history(folder, self.dt)
+
+
+def history(folder, dt: float) -> pd.DataFrame:
+    """Per dump step: time, overlap u from positions, contact state / neck / u_v (NaN if no contact)."""
+    rows = []
+    contacts = {step: df for step, _, df in postproc.read_dump_local(
+        folder / "contacts.dump", columns=LOCAL_COLUMNS, int_columns=["id1", "id2"])}
+    for step, _, atoms in postproc.read_dump(folder / "particles.dump"):
+        a1, a2 = atoms.iloc[0], atoms.iloc[1]
+        dist = float(np.linalg.norm(atoms[["x", "y", "z"]].to_numpy()[1] - atoms[["x", "y", "z"]].to_numpy()[0]))
+        row = {"step": step, "time": step * dt, "u": a1.radius + a2.radius - dist, "r1": a1.radius,
+               "r2": a2.radius, "m1": a1.mass, "m2": a2.mass, "fz1": a1.fz, "fz2": a2.fz,
+               "fx1": a1.fx, "fx2": a2.fx, "x1": a1.x}
+        c = contacts.get(step)
+        if c is not None and len(c):
+            row.update(state=float(c.state.iloc[0]), neck=float(c.neck.iloc[0]), uv=float(c.uv.iloc[0]),
+                       pair=float(c.pair.iloc[0]))
+        rows.append(row)
+    return pd.DataFrame(rows)
