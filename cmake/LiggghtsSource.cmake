@@ -11,7 +11,7 @@ set(LIGGGHTS_SHA256 "c18721d9a870c5170f03b91e4f1ffe13335c66ed1f0ff2c64ebd3be91c3
 
 set(_work "${CMAKE_BINARY_DIR}/liggghts")
 set(LIGGGHTS_SRC_DIR "${_work}/tree/src")
-file(GLOB _patches "${CMAKE_SOURCE_DIR}/cmake/patches/*.patch")
+file(GLOB _patches CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/cmake/patches/*.patch")
 list(SORT _patches)
 set(_sig "${LIGGGHTS_SOURCE}|${LIGGGHTS_SHA256}")
 foreach(p ${_patches})

@@ -64,7 +64,8 @@ def run_liggghts(script: str, folder: Path, nprocs: int = 1, variables: dict | N
     if nprocs > 1:
         cmd = [shutil.which("mpirun") or "mpirun", "-np", str(nprocs)] + cmd
     try:
-        proc = subprocess.run(cmd, cwd=folder, env=mpi_env(), capture_output=True, text=True, timeout=timeout)
+        proc = subprocess.run(cmd, cwd=folder, env=mpi_env(), capture_output=True, text=True,
+                              errors="replace", timeout=timeout)
     except subprocess.TimeoutExpired as exc:
         out = exc.stdout.decode(errors="replace") if isinstance(exc.stdout, bytes) else (exc.stdout or "")
         raise LiggghtsFailed(f"liggghts timed out after {timeout} s in {folder}; last output:\n"
@@ -84,7 +85,9 @@ def run_liggghts(script: str, folder: Path, nprocs: int = 1, variables: dict | N
 # --- common input snippets --------------------------------------------------------------------
 
 def header(box: float = 1e-5, boundary: str = "f f f", skin: float = 5e-7, ntypes: int = 3) -> str:
-    return f"""atom_style granular
+    # processors * 1 1: with 2 ranks the domain splits at x = 0
+    return f"""processors * 1 1
+atom_style granular
 atom_modify map array
 boundary {boundary}
 newton off

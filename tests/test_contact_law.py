@@ -126,3 +126,52 @@ def test_cooling_bond_carries_tension_and_is_symmetric(tmp_path):
     a, b = results[(1, 2)], results[(2, 1)]
     np.testing.assert_allclose(a.neck.to_numpy(), b.neck.to_numpy(), rtol=1e-12)
     np.testing.assert_allclose(a.u.to_numpy(), b.u.to_numpy(), rtol=1e-9)
+
+
+@pytest.mark.mpi
+def test_history_survives_rank_crossing(tmp_path):
+    """A sintering pair drifts across the processor boundary x = 0 (2 ranks): the per-contact
+    history migrates with the atoms, so a(t) equals the 1-rank run."""
+    tp = TwoParticle(drift=2e-5, steps=40000, every=400, boundary="f f f")
+    one = tp.run(tmp_path / "np1", variables=NIAL_D0)
+    two = tp.run(tmp_path / "np2", nprocs=2, variables=NIAL_D0)
+    log = (tmp_path / "np2" / "log.liggghts").read_text()
+    assert "2 by 1 by 1 MPI processor grid" in log
+    assert one.x1.iloc[0] < 0 < one.x1.iloc[-1], "the pair did not cross x = 0"
+    assert (one.state.iloc[1:] == 1).all()
+    np.testing.assert_allclose(two.neck.to_numpy()[1:], one.neck.to_numpy()[1:], rtol=1e-9)
+    np.testing.assert_allclose(two.u.to_numpy(), one.u.to_numpy(), rtol=1e-9)
+
+
+def test_history_survives_restart(tmp_path):
+    """Stop mid-sintering, write a restart file, resume from it: the neck, viscous overlap and
+    state continue exactly as in the uninterrupted run."""
+    from harness import materials, run_liggghts
+    tp = TwoParticle(steps=20000, every=1000)
+    full = tp.run(tmp_path / "full", variables=NIAL_D0)
+    first = tp.script().replace("run 20000", "run 10000\nwrite_restart state.restart")
+    run_liggghts(first, tmp_path / "split", variables=NIAL_D0)
+    second = ("read_restart state.restart\nnewton off\ncommunicate single vel yes\nneighbor 5e-7 bin\nneigh_modify delay 0\n"
+              + materials()) + f"""
+pair_style gran model sinter tangential history
+pair_coeff * *
+fix temp all sinter/temperature {tp.program}
+fix integr all nve/sphere
+timestep {tp.dt}
+compute cpgl all pair/gran/local id history
+dump dp all custom {tp.every} particles.dump id type x y z radius mass fx fy fz
+dump_modify dp sort id format "%d %d %.16g %.16g %.16g %.16g %.16g %.16g %.16g %.16g"
+dump dl all local {tp.every} contacts.dump c_cpgl[1] c_cpgl[2] c_cpgl[3] c_cpgl[4] c_cpgl[5] c_cpgl[6] c_cpgl[7]
+dump_modify dl format "%.16g %.16g %.16g %.16g %.16g %.16g %.16g"
+run 10000
+"""
+    (tmp_path / "split" / "particles.dump").unlink()
+    run_liggghts(second, tmp_path / "split", variables=NIAL_D0)
+    from two_particle import history
+    resumed = history(tmp_path / "split", tp.dt).set_index("step")
+    ref_rows = full.set_index("step").loc[resumed.index]
+    assert resumed.index.min() == 10000 and resumed.index.max() == 20000
+    assert (resumed.state == 1).all()
+    np.testing.assert_allclose(resumed.neck, ref_rows.neck, rtol=1e-12)
+    np.testing.assert_allclose(resumed.uv, ref_rows.uv, rtol=1e-12)
+    np.testing.assert_allclose(resumed.u, ref_rows.u, rtol=1e-12)
