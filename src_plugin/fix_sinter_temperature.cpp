@@ -3,6 +3,7 @@
 ------------------------------------------------------------------------- */
 
 #include "fix_sinter_temperature.h"
+#include "program_args.h"
 #include "atom.h"
 #include "comm.h"
 #include "error.h"
@@ -21,23 +22,12 @@ using namespace FixConst;
 
 namespace {
 const double KELVIN_OFFSET = 273.15;
-
-// strict number parsing: "ERROR: fix sinter/temperature: <what> expects a number, got '<s>'"
-double number(Error *error, const char *s, const char *what)
-{
-  char *end = NULL;
-  const double v = strtod(s, &end);
-  if (end == s || *end != '\0' || !std::isfinite(v)) {
-    char msg[256];
-    snprintf(msg, sizeof(msg), "fix sinter/temperature: %s expects a number, got '%s'", what, s);
-    error->all(FLERR, msg);
-  }
-  return v;
-}
+const char *FIXNAME = "fix sinter/temperature";
 }
 
 FixSinterTemperature::FixSinterTemperature(LAMMPS *lmp, int narg, char **arg) :
-  Fix(lmp, narg, arg), t_(0.0), T_(0.0), Tref_(293.15), expand_(false), fix_rref_(NULL), rref_name_(NULL)
+  Fix(lmp, narg, arg), program_("temperature", "K", true), t_(0.0), t_base_(0.0), step_base_(0), T_(0.0), Tref_(293.15), expand_(false),
+  fix_rref_(NULL), rref_name_(NULL)
 {
   scalar_flag = 1;
   vector_flag = 1;
@@ -47,36 +37,16 @@ FixSinterTemperature::FixSinterTemperature(LAMMPS *lmp, int narg, char **arg) :
   extvector = 0;
   restart_global = 1;
 
-  int iarg = 3;
-  bool have_program = false;
   const int ntypes = atom->ntypes;
   alpha_.assign(ntypes + 1, 0.0);
+  int iarg = LIGGGHTS_SINTER::parse_program(error, FIXNAME, 3, narg, arg, program_);
   while (iarg < narg) {
     const char *kw = arg[iarg];
-    const bool more1 = iarg + 1 < narg;
-    if (strcmp(kw, "start") == 0 && more1) {
-      check(program_.start(number(error, arg[iarg + 1], "start")));
-      have_program = true;
-      iarg += 2;
-    } else if (strcmp(kw, "ramp") == 0 && iarg + 3 < narg && have_program) {
-      const double Tend = number(error, arg[iarg + 1], "ramp");
-      const double v = number(error, arg[iarg + 3], arg[iarg + 2]);
-      if (strcmp(arg[iarg + 2], "rate") == 0) check(program_.ramp_rate(Tend, v));
-      else if (strcmp(arg[iarg + 2], "time") == 0) check(program_.ramp_time(Tend, v));
-      else error->all(FLERR, "fix sinter/temperature: ramp T_end needs 'rate R' (K/s) or 'time t' (s)");
-      iarg += 4;
-    } else if (strcmp(kw, "hold") == 0 && more1 && have_program) {
-      check(program_.hold(number(error, arg[iarg + 1], "hold")));
-      iarg += 2;
-    } else if (strcmp(kw, "file") == 0 && more1 && !have_program) {
-      read_program_file(arg[iarg + 1]);
-      have_program = true;
-      iarg += 2;
-    } else if (strcmp(kw, "expansion") == 0) {
+    if (strcmp(kw, "expansion") == 0) {
       if (iarg + ntypes >= narg)
         error->all(FLERR, "fix sinter/temperature: expansion needs one coefficient [1/K] per atom type");
       for (int t = 1; t <= ntypes; ++t) {
-        alpha_[t] = number(error, arg[iarg + t], "expansion");
+        alpha_[t] = LIGGGHTS_SINTER::parse_number(error, FIXNAME, arg[iarg + t], "expansion");
         if (alpha_[t] < 0.0 || alpha_[t] > 1e-3) {
           char msg[200];
           snprintf(msg, sizeof(msg), "fix sinter/temperature: expansion coefficient of type %d is %g 1/K, must be in [0, 1e-3]", t, alpha_[t]);
@@ -85,61 +55,29 @@ FixSinterTemperature::FixSinterTemperature(LAMMPS *lmp, int narg, char **arg) :
       }
       expand_ = true;
       iarg += ntypes + 1;
-    } else if (strcmp(kw, "reference") == 0 && more1) {
-      Tref_ = number(error, arg[iarg + 1], "reference");
+    } else if (strcmp(kw, "reference") == 0 && iarg + 1 < narg) {
+      Tref_ = LIGGGHTS_SINTER::parse_number(error, FIXNAME, arg[iarg + 1], "reference");
       if (!(Tref_ > 0.0)) error->all(FLERR, "fix sinter/temperature: reference temperature must be > 0 K");
       iarg += 2;
-    } else if (!have_program) {
-      error->all(FLERR, "fix sinter/temperature: the program must begin with 'start T0' or 'file PATH'");
     } else {
-      char msg[200];
-      snprintf(msg, sizeof(msg), "fix sinter/temperature: unknown or incomplete keyword '%s'", kw);
+      char msg[300];
+      char *end = NULL;
+      strtod(kw, &end);
+      if (end != kw && *end == '\0' && expand_)
+        snprintf(msg, sizeof(msg), "fix sinter/temperature: expansion takes exactly %d coefficients (one per atom type), "
+                                   "found more ('%s')", ntypes, kw);
+      else
+        snprintf(msg, sizeof(msg), "fix sinter/temperature: unknown or incomplete keyword '%s'", kw);
       error->all(FLERR, msg);
     }
   }
-  if (!have_program) error->all(FLERR, "fix sinter/temperature: empty temperature program: give 'start T0' and segments, or 'file PATH'");
-  check(program_.finish());
-  T_ = program_.temperature(0.0);
+  T_ = program_.value(0.0);
 
   if (expand_) {
     if (!atom->radius_flag || !atom->rmass_flag)
       error->all(FLERR, "fix sinter/temperature expansion needs atom_style sphere/granular (radius and rmass)");
     rad_mass_vary_flag = 1;     // radius, rmass, density forward-communicated; neighbour check sees growth
   }
-}
-
-void FixSinterTemperature::check(const std::string &msg)
-{
-  if (!msg.empty()) error->all(FLERR, ("fix sinter/temperature: " + msg).c_str());
-}
-
-void FixSinterTemperature::read_program_file(const char *path)
-{
-  FILE *fp = fopen(path, "r");
-  if (!fp) {
-    char msg[512];
-    snprintf(msg, sizeof(msg), "fix sinter/temperature: cannot open program file '%s'", path);
-    error->all(FLERR, msg);
-  }
-  char line[1024];
-  int lineno = 0;
-  while (fgets(line, sizeof(line), fp)) {
-    ++lineno;
-    char *hash = strchr(line, '#');
-    if (hash) *hash = '\0';
-    if (strspn(line, " \t\r\n") == strlen(line)) continue;   // blank or comment line
-    double t, T;
-    char extra[2];
-    const int n = sscanf(line, "%lf %lf %1s", &t, &T, extra);
-    std::string err = n == 2 ? program_.add_point(t, T) : "expected two numbers 'time_s temperature_K'";
-    if (!err.empty()) {
-      fclose(fp);
-      char msg[700];
-      snprintf(msg, sizeof(msg), "fix sinter/temperature: %s line %d: %s", path, lineno, err.c_str());
-      error->all(FLERR, msg);
-    }
-  }
-  fclose(fp);
 }
 
 // the per-atom reference radius lives in a fix property/atom: migrates with atoms, goes into restarts
@@ -163,6 +101,9 @@ int FixSinterTemperature::setmask()
 
 void FixSinterTemperature::init()
 {
+  // program time = t_base + (step - step_base) dt: exact multiples of dt, re-based each run (dt may change)
+  t_base_ = t_;
+  step_base_ = update->ntimestep;
   if (expand_) {
     fix_rref_ = static_cast<FixPropertyAtom *>(modify->find_fix_property(rref_name_, "property/atom", "scalar", 0, 0, style));
   }
@@ -176,7 +117,7 @@ double FixSinterTemperature::expansion_factor(int type, double T) const
 // T at the current program time; radii r = r_ref (1 + alpha (T - Tref)), mass kept
 void FixSinterTemperature::apply_temperature()
 {
-  T_ = program_.temperature(t_);
+  T_ = program_.value(t_);
   if (!expand_) return;
   double *rref = fix_rref_->vector_atom;
   double *radius = atom->radius, *rmass = atom->rmass, *density = atom->density;
@@ -197,7 +138,7 @@ void FixSinterTemperature::setup(int)
 
 void FixSinterTemperature::post_integrate()
 {
-  t_ += update->dt;
+  t_ = t_base_ + (update->ntimestep - step_base_) * update->dt;
   apply_temperature();
 }
 
@@ -230,8 +171,8 @@ double FixSinterTemperature::max_rad(int type)
   }
   double rmax_all = 0.0;
   MPI_Allreduce(&rmax, &rmax_all, 1, MPI_DOUBLE, MPI_MAX, world);
-  const double f = expansion_factor(type, program_.max_temperature());
-  const double fmin = expansion_factor(type, program_.min_temperature());
+  const double f = expansion_factor(type, program_.max_value());
+  const double fmin = expansion_factor(type, program_.min_value());
   return rmax_all * (f > fmin ? f : fmin);
 }
 
@@ -252,5 +193,5 @@ void FixSinterTemperature::restart(char *buf)
   if (static_cast<int>(list[1]) != program_.n_segments() || list[2] != program_.end_time())
     error->warning(FLERR, "fix sinter/temperature: the program differs from the one in the restart file; "
                           "continuing the new program at the saved program time");
-  T_ = program_.temperature(t_);
+  T_ = program_.value(t_);
 }

@@ -6,7 +6,7 @@
      SEGMENT = ramp T_end rate R | ramp T_end time t | hold t      (K, K/s, s)
      PATH    = text file of "time_s temperature_K" lines (# comments), time 0 first
 
-   Prescribes the uniform temperature T(t) (temperature_program.h), which the
+   Prescribes the uniform temperature T(t) (piecewise_program.h; syntax: program_args.h), which the
    sinter contact model reads every step, and, with `expansion`, scales every
    particle radius as r = r_ref (1 + alpha_type (T - Tref)) keeping its mass
    (density adjusted). r_ref is stored per atom (restart-safe); radii in the
@@ -23,7 +23,7 @@ FixStyle(sinter/temperature,FixSinterTemperature)
 #define LMP_FIX_SINTER_TEMPERATURE_H
 
 #include "fix.h"
-#include "temperature_program.h"
+#include "piecewise_program.h"
 #include <vector>
 
 namespace LAMMPS_NS {
@@ -45,15 +45,17 @@ public:
   // read by the sinter contact model
   double temperature() const { return T_; }
   bool cooling() const { return program_.slope(t_) < 0.0; }
+  double expansion_coefficient(int type) const { return alpha_[type]; }
+  double reference_temperature() const { return Tref_; }
 
 private:
-  void read_program_file(const char *path);
-  void check(const std::string &msg);
   void apply_temperature();
   double expansion_factor(int type, double T) const;
 
-  SinterLaw::TemperatureProgram program_;
+  SinterLaw::PiecewiseLinearProgram program_;
   double t_;                   // time since the program started [s]
+  double t_base_;              // program time at step_base_ (re-based at each run's init)
+  bigint step_base_;
   double T_;                   // temperature at t_ [K]
   double Tref_;                // reference temperature of the radii [K]
   std::vector<double> alpha_;  // per type, index 1..ntypes

@@ -1,0 +1,107 @@
+/* ----------------------------------------------------------------------
+   liggghts-sinter: input-script syntax of a piecewise-linear program, shared
+   by fix sinter/temperature and fix sinter/press:
+     start X0 SEGMENT ...    SEGMENT = ramp X rate R | ramp X time t | hold t
+     file PATH               lines "time_s value", # comments, time 0 first
+   Errors raise one ERROR line naming the fix, and for files the line number.
+------------------------------------------------------------------------- */
+
+#ifndef LIGGGHTS_SINTER_PROGRAM_ARGS_H
+#define LIGGGHTS_SINTER_PROGRAM_ARGS_H
+
+#include "error.h"
+#include "piecewise_program.h"
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+namespace LIGGGHTS_SINTER {
+
+// strict number: "<fix>: <what> expects a number, got '<s>'"
+inline double parse_number(LAMMPS_NS::Error *error, const char *fix, const char *s, const char *what)
+{
+  char *end = NULL;
+  const double v = strtod(s, &end);
+  if (end == s || *end != '\0' || !std::isfinite(v)) {
+    char msg[256];
+    snprintf(msg, sizeof(msg), "%s: %s expects a number, got '%s'", fix, what, s);
+    error->all(FLERR, msg);
+  }
+  return v;
+}
+
+inline void raise_if(LAMMPS_NS::Error *error, const char *fix, const std::string &msg)
+{
+  if (!msg.empty()) error->all(FLERR, (std::string(fix) + ": " + msg).c_str());
+}
+
+inline void read_program_file(LAMMPS_NS::Error *error, const char *fix, const char *path,
+                              SinterLaw::PiecewiseLinearProgram &program)
+{
+  FILE *fp = fopen(path, "r");
+  if (!fp) {
+    char msg[512];
+    snprintf(msg, sizeof(msg), "%s: cannot open program file '%s'", fix, path);
+    error->all(FLERR, msg);
+  }
+  char line[1024];
+  int lineno = 0;
+  while (fgets(line, sizeof(line), fp)) {
+    ++lineno;
+    char *hash = strchr(line, '#');
+    if (hash) *hash = '\0';
+    if (strspn(line, " \t\r\n") == strlen(line)) continue;   // blank or comment line
+    double t, x;
+    char extra[2];
+    const int n = sscanf(line, "%lf %lf %1s", &t, &x, extra);
+    const std::string err = n == 2 ? program.add_point(t, x) : "expected two numbers 'time_s value'";
+    if (!err.empty()) {
+      fclose(fp);
+      char msg[700];
+      snprintf(msg, sizeof(msg), "%s: %s line %d: %s", fix, path, lineno, err.c_str());
+      error->all(FLERR, msg);
+    }
+  }
+  fclose(fp);
+}
+
+// Parses program keywords from arg[iarg]; returns the index of the first other keyword.
+inline int parse_program(LAMMPS_NS::Error *error, const char *fix, int iarg, int narg, char **arg,
+                         SinterLaw::PiecewiseLinearProgram &program)
+{
+  bool started = false;
+  while (iarg < narg) {
+    const char *kw = arg[iarg];
+    if (strcmp(kw, "start") == 0 && iarg + 1 < narg && !started) {
+      raise_if(error, fix, program.start(parse_number(error, fix, arg[iarg + 1], "start")));
+      iarg += 2;
+    } else if (strcmp(kw, "file") == 0 && iarg + 1 < narg && !started) {
+      read_program_file(error, fix, arg[iarg + 1], program);
+      iarg += 2;
+    } else if (strcmp(kw, "ramp") == 0 && iarg + 3 < narg && started) {
+      const double x = parse_number(error, fix, arg[iarg + 1], "ramp");
+      const double v = parse_number(error, fix, arg[iarg + 3], arg[iarg + 2]);
+      if (strcmp(arg[iarg + 2], "rate") == 0) raise_if(error, fix, program.ramp_rate(x, v));
+      else if (strcmp(arg[iarg + 2], "time") == 0) raise_if(error, fix, program.ramp_time(x, v));
+      else raise_if(error, fix, "ramp VALUE needs 'rate R' (per s) or 'time t' (s)");
+      iarg += 4;
+    } else if (strcmp(kw, "hold") == 0 && iarg + 1 < narg && started) {
+      raise_if(error, fix, program.hold(parse_number(error, fix, arg[iarg + 1], "hold")));
+      iarg += 2;
+    } else if (!started) {
+      raise_if(error, fix, "the program must begin with 'start VALUE' or 'file PATH'");
+    } else {
+      break;
+    }
+    started = true;
+  }
+  if (!started) raise_if(error, fix, "empty program: give 'start VALUE' and segments, or 'file PATH'");
+  raise_if(error, fix, program.finish());
+  return iarg;
+}
+
+} // namespace LIGGGHTS_SINTER
+
+#endif

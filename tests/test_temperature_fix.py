@@ -1,0 +1,263 @@
+"""fix sinter/temperature (src_plugin/fix_sinter_temperature.*): the prescribed program T(t), its
+outputs f_ID[1..5], programs from files, restarts and the thermal expansion of the radii, each
+against a hand calculation (breakpoints written out below, r = r_ref (1 + alpha (T - Tref)))."""
+import math
+
+import numpy as np
+import pytest
+
+import postproc
+from harness import header, materials, run_liggghts
+
+# start 293.15 | heat 0.5 K/s | hold 600 s | cool in 400 s | reheat 2 K/s | cool 1.5 K/s
+PROGRAM = ("start 293.15 ramp 1673.15 rate 0.5 hold 600 ramp 1273.15 time 400 "
+           "ramp 1473.15 rate 2 ramp 293.15 rate 1.5")
+# its breakpoints (t [s], T [K]) by hand: 1380/0.5 = 2760, +600, +400, 200/2 = 100, 1180/1.5
+BREAKPOINTS = [(0.0, 293.15), (2760.0, 1673.15), (3360.0, 1673.15), (3760.0, 1273.15),
+               (3860.0, 1473.15), (3860.0 + 1180.0 / 1.5, 293.15)]
+SLOPES = [0.5, 0.0, -1.0, 2.0, -1.5]      # dT/dt of segments 1..5 [K/s]
+# the same program as a file: comments, a blank line, inline comments
+PROGRAM_FILE = """# liggghts-sinter temperature program: time_s temperature_K
+0      293.15    # room temperature
+
+2760   1673.15   # heated at 0.5 K/s
+3360   1673.15   # held 600 s
+3760   1273.15
+3860   1473.15
+4646.666666666667 293.15
+"""
+ALPHA = {1: 11.5e-6, 2: 7.4e-6, 3: 0.0}   # 1/K: NiAl, Al2O3, wall type
+EXPANSION = "expansion 11.5e-6 7.4e-6 0"
+RHO = 5910.0
+# (type, x, radius) of free, well separated particles
+ATOMS = ((1, -6e-6, 2e-6), (2, 0.0, 1.5e-6), (3, 6e-6, 1e-6))
+
+
+def program_T(t, bp=BREAKPOINTS):
+    times, temps = np.array(bp).T
+    return np.interp(t, times, temps)          # linear between breakpoints, last value after
+
+
+def program_segment(t, bp=BREAKPOINTS):
+    """1-based segment of t, segment k = [t_{k-1}, t_k); n_segments + 1 after the end."""
+    return np.searchsorted(np.array(bp)[:, 0], t, side="right")
+
+
+def common(atoms=ATOMS[:1]) -> str:
+    s = header() + materials() + "pair_style gran model hertz tangential history\npair_coeff * *\n"
+    for i, (typ, x, r) in enumerate(atoms, 1):
+        s += f"create_atoms {typ} single {x} 0 0 units box\nset atom {i} diameter {2 * r} density {RHO}\n"
+    return s
+
+
+def outputs(fix="temp", dt=0.25, every=1, dump=0) -> str:
+    cols = " ".join([f"f_{fix}"] + [f"f_{fix}[{k}]" for k in range(1, 6)])
+    s = f"timestep {dt}\nthermo_style custom step {cols}\nthermo_modify format float %.16g\nthermo {every}\n"
+    if dump:
+        s += (f"dump d all custom {dump} particles.dump id type radius mass density\n"
+              'dump_modify d sort id format "%d %d %.16g %.16g %.16g"\n')
+    return s
+
+
+def frames(folder):
+    return {step: atoms.set_index("id") for step, _, atoms in postproc.read_dump(folder / "particles.dump")}
+
+
+# ------------------------------------------------------------------------------ the program
+
+
+def test_program_exact_at_breakpoints_and_linear_between(tmp_path):
+    """dt = 0.25 s is exact in binary, so the program time must be n*dt exactly and every
+    breakpoint (but the last, 4646.67 s) falls on a step."""
+    dt, steps = 0.25, 20000                       # 5000 s: past the end at 4646.67 s
+    run = run_liggghts(common() + f"fix temp all sinter/temperature {PROGRAM}\n" + outputs(dt=dt)
+                       + f"run {steps}\n", tmp_path)
+    th = run.thermo[0]
+    assert th.Step.tolist() == list(range(steps + 1))
+    t = th.Step.to_numpy() * dt
+    T = program_T(t)
+    seg = program_segment(t)
+    np.testing.assert_allclose(th["temp[3]"], t, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(th["temp"], T, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(th["temp[1]"], T, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(th["temp[5]"], T - 273.15, rtol=0, atol=1e-9)
+    assert (th["temp[2]"].to_numpy() == seg).all()
+    np.testing.assert_allclose(th["temp[4]"], np.append(SLOPES, 0.0)[seg - 1], rtol=0, atol=1e-12)
+    # spot values by hand: mid-ramp, each breakpoint on the grid, mid-cooling, after the end
+    by_t = th.set_index(t)
+    for time, T_hand, k in [(1000.0, 793.15, 1), (2760.0, 1673.15, 2), (3360.0, 1673.15, 3),
+                            (3560.0, 1473.15, 3), (3760.0, 1273.15, 4), (3810.0, 1373.15, 4),
+                            (3860.0, 1473.15, 5), (4000.0, 1263.15, 5), (4646.5, 293.4, 5),
+                            (4646.75, 293.15, 6), (5000.0, 293.15, 6)]:
+        assert by_t.loc[time, "temp"] == pytest.approx(T_hand, abs=1e-9), time
+        assert by_t.loc[time, "temp[2]"] == k, time
+    assert len(set(np.diff(th["temp"][t <= 2760]).round(9))) == 1     # one straight line
+    assert (th["temp"][t > 4646.7] == 293.15).all()
+
+
+def test_program_time_is_n_dt_for_decimal_timestep(tmp_path):
+    dt = 0.1
+    run = run_liggghts(common() + "fix temp all sinter/temperature start 293.15 ramp 294.15 rate 0.5 "
+                       "ramp 295.15 time 1 hold 1 ramp 293.15 rate 2\n" + outputs(dt=dt) + "run 70\n", tmp_path)
+    th = run.thermo[0].set_index("Step")
+    bp = [(0.0, 293.15), (2.0, 294.15), (3.0, 295.15), (4.0, 295.15), (5.0, 293.15)]
+    for step, k, slope in [(20, 2, 1.0), (30, 3, 0.0), (40, 4, -2.0), (50, 5, 0.0)]:
+        assert program_segment(step * dt, bp) == k          # the reference itself
+        assert (th.loc[step, "temp[2]"], th.loc[step, "temp[4]"]) == (k, slope), step
+    np.testing.assert_allclose(th["temp[3]"], th.index * dt, rtol=0, atol=1e-15)
+
+
+def test_program_file_equals_inline_program(tmp_path):
+    (tmp_path / "program.txt").write_text(PROGRAM_FILE)
+    dt, steps = 0.25, 20000
+    script = (common() + f"fix temp all sinter/temperature {PROGRAM}\n"
+              "fix tfile all sinter/temperature file program.txt\n" + outputs(dt=dt).replace(
+                  "thermo_style custom step", "thermo_style custom step f_tfile f_tfile[2] f_tfile[4]")
+              + f"run {steps}\n")
+    th = run_liggghts(script, tmp_path).thermo[0]
+    t = th.Step.to_numpy() * dt
+    np.testing.assert_allclose(th["tfile"], th["temp"], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(th["tfile"], program_T(t), rtol=0, atol=1e-9)
+    assert (th["tfile[2]"] == th["temp[2]"]).all() and (th["tfile[4]"] == th["temp[4]"]).all()
+    assert th["tfile"].max() == pytest.approx(1673.15, abs=1e-9)
+
+
+# ------------------------------------------------------------------------------ restart
+
+
+def restart_script(program: str, dt: float, n2: int) -> str:
+    """Second half: what a restart file does not hold has to be given again."""
+    return (f"read_restart state.restart\ncommunicate single vel yes\nnewton off\nneigh_modify delay 0\n"
+            + materials() + "pair_style gran model hertz tangential history\npair_coeff * *\n"
+            + f"fix temp all sinter/temperature {program}\n" + outputs(dt=dt, dump=10) + f"run {n2}\n")
+
+
+@pytest.mark.parametrize("n1", [1234, 27605], ids=["mid-heating", "mid-hold"])
+def test_restart_continues_program_and_radii(tmp_path, n1):
+    dt, n2 = 0.1, 500
+    prog = f"{PROGRAM} {EXPANSION}"
+    first = common(ATOMS) + f"fix temp all sinter/temperature {prog}\n" + outputs(dt=dt, dump=10)
+    whole = run_liggghts(first + f"run {n1 + n2}\n", tmp_path / "whole")
+    run_liggghts(first + f"run {n1}\nwrite_restart state.restart\n", tmp_path / "split")
+    cont = run_liggghts(restart_script(prog, dt, n2), tmp_path / "split")
+
+    th = cont.thermo[0].set_index("Step")
+    ref = whole.thermo[0].set_index("Step").loc[th.index]
+    assert th.index[0] == n1 and th.index[-1] == n1 + n2
+    np.testing.assert_allclose(th["temp"], ref["temp"], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(th["temp[3]"], ref["temp[3]"], rtol=0, atol=1e-9)
+    # 1e-8 s: the summed program time drifts from n*dt by 1.5e-9 s after 28000 steps of 0.1 s
+    np.testing.assert_allclose(th["temp[3]"], th.index * dt, rtol=0, atol=1e-8)
+    np.testing.assert_allclose(th["temp"], program_T(th.index * dt), rtol=0, atol=1e-9)
+    assert (th["temp[2]"] == ref["temp[2]"]).all()
+
+    f_whole, f_cont = frames(tmp_path / "whole"), frames(tmp_path / "split")
+    assert len(f_cont) == n2 // 10 and n1 < min(f_cont) <= n1 + 10     # dumps on multiples of 10
+    for step, atoms in f_cont.items():
+        T = th.loc[step, "temp"]
+        for i, (typ, _, r) in enumerate(ATOMS, 1):
+            assert atoms.radius[i] == pytest.approx(r * (1 + ALPHA[typ] * (T - 293.15)), rel=1e-12), (step, i)
+            assert atoms.radius[i] == pytest.approx(f_whole[step].radius[i], rel=1e-12)
+    assert f_cont[min(f_cont)].radius[1] / ATOMS[0][2] - 1 > 5e-4          # it did expand
+
+
+def test_restart_with_changed_program_warns_and_keeps_time(tmp_path):
+    dt, n1 = 0.1, 1000
+    run_liggghts(common() + f"fix temp all sinter/temperature {PROGRAM}\n" + outputs(dt=dt)
+                 + f"run {n1}\nwrite_restart state.restart\n", tmp_path)
+    cont = run_liggghts(restart_script("start 1000 hold 50 ramp 1100 rate 1", dt, 100), tmp_path)
+    assert any("program differs from the one in the restart file" in line for line in cont.stdout.splitlines()
+               if line.startswith("WARNING"))
+    th = cont.thermo[0].set_index("Step")
+    t = th.index * dt                                              # 100 .. 110 s: in the new ramp
+    np.testing.assert_allclose(th["temp[3]"], t, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(th["temp"], 1000 + (t - 50) * 1.0, rtol=0, atol=1e-9)
+
+
+# ------------------------------------------------------------------------------ expansion
+
+
+@pytest.mark.parametrize("tref", [None, 1273.15], ids=["Tref-default", "Tref-1273K"])
+def test_expansion_radius_mass_density(tmp_path, tref):
+    dt = 0.25
+    prog = "start 293.15 ramp 1673.15 time 100 hold 10 ramp 1273.15 rate 4 " + EXPANSION
+    prog += f" reference {tref}" if tref else ""
+    run_liggghts(common(ATOMS) + f"fix temp all sinter/temperature {prog}\n"
+                 + outputs(dt=dt, every=40, dump=20) + "run 1000\n", tmp_path)
+    bp = [(0.0, 293.15), (100.0, 1673.15), (110.0, 1673.15), (210.0, 1273.15)]
+    T_ref = tref or 293.15
+    fr = frames(tmp_path)
+    assert len(fr) == 51
+    for step, atoms in fr.items():
+        T = program_T(step * dt, bp)
+        for i, (typ, _, r) in enumerate(ATOMS, 1):
+            a = atoms.loc[i]
+            m = RHO * 4 / 3 * math.pi * r ** 3                # set by `set density` at r_ref
+            assert a.radius == pytest.approx(r * (1 + ALPHA[typ] * (T - T_ref)), rel=1e-12), (step, i)
+            assert a.mass == pytest.approx(m, rel=1e-12), (step, i)
+            assert a.density * 4 / 3 * math.pi * a.radius ** 3 == pytest.approx(m, rel=1e-12), (step, i)
+        assert atoms.mass.sum() == pytest.approx(fr[0].mass.sum(), rel=1e-14)
+    # the test means something: at the hold type 1 and 2 differ by (11.5 - 7.4)e-6 * (1673.15 - Tref)
+    hot = fr[400]
+    assert hot.radius[1] / 2e-6 - hot.radius[2] / 1.5e-6 == pytest.approx(4.1e-6 * (1673.15 - T_ref), rel=1e-9)
+    assert hot.radius[3] == 1e-6
+
+
+# ------------------------------------------------------------------------------ invalid input
+
+BAD_FILE_TIMES = "# time temperature\n0 293.15\n100 1293.15\n\n100 1393.15  # same time\n"
+
+
+def case(name, program, words, file_text=None, bug=None):
+    marks = [pytest.mark.xfail(strict=True, reason="BUG: " + bug)] if bug else []
+    return pytest.param(program, file_text, words, id=name, marks=marks)
+
+
+ERRORS = [
+    case("no-program", "", ["empty", "program", "'start"]),
+    case("start-only", "start 293.15", ["empty temperature program", "ramp or hold"]),
+    case("segment-before-start", "ramp 1000 rate 1", ["must begin with 'start"]),
+    case("start-0K", "start 0 hold 10", ["start", "temperature must be > 0 K", "got 0 K"]),
+    case("ramp-to-negative", "start 293.15 ramp -5 rate 1", ["ramp", "temperature must be > 0 K", "got -5 K"]),
+    case("rate-0", "start 293.15 ramp 1000 rate 0", ["ramp", "rate must be > 0 K/s", "got 0"]),
+    case("rate-negative", "start 293.15 ramp 1000 rate -2", ["ramp", "rate must be > 0 K/s", "got -2"]),
+    case("ramp-time-0", "start 293.15 ramp 1000 time 0", ["ramp", "duration 0 s is not > 0"]),
+    case("ramp-to-same-T", "start 293.15 ramp 293.15 rate 1", ["ramp", "already at", "use hold"]),
+    case("ramp-bad-mode", "start 293.15 ramp 1000 speed 1", ["ramp", "needs 'rate R'", "or 'time t'"]),
+    case("hold-0", "start 293.15 hold 0", ["hold", "duration 0 s is not > 0"]),
+    case("hold-negative", "start 293.15 hold -10", ["hold", "duration -10 s is not > 0"]),
+    case("unknown-keyword", "start 293.15 hold 10 cool 5", ["unknown", "keyword 'cool'"]),
+    case("incomplete-ramp", "start 293.15 hold 10 ramp 1000 rate", ["incomplete keyword 'ramp'"]),
+    case("not-a-number", "start 293.15 hold 1O", ["hold expects a number", "'1O'"]),
+    case("expansion-too-few", "start 293.15 hold 10 expansion 1e-5 1e-5",
+         ["expansion needs one coefficient", "per atom type"]),
+    case("expansion-too-few-then-keyword", "start 293.15 hold 10 expansion 1e-5 1e-5 reference 300",
+         ["expansion expects a number", "'reference'"]),
+    case("expansion-too-many", "start 293.15 hold 10 expansion 1e-5 1e-5 0 1e-5",
+         ["expansion takes exactly 3 coefficients", "'1e-5'"]),
+    case("expansion-negative", "start 293.15 hold 10 expansion 1e-5 -1e-5 0",
+         ["expansion coefficient of type 2", "[0, 1e-3]"]),
+    case("reference-0", "start 293.15 hold 10 reference 0", ["reference temperature must be > 0 K"]),
+    case("file-missing", "file missing.txt", ["cannot open program file", "missing.txt"]),
+    case("file-same-time", "file program.txt", ["program.txt line 5", "time must increase"], BAD_FILE_TIMES),
+    case("file-time-decreases", "file program.txt", ["program.txt line 3", "time must increase", "-50 s"],
+         "0 293.15\n100 1293.15\n50 1393.15\n"),
+    case("file-first-not-at-0", "file program.txt", ["program.txt line 2", "first breakpoint must be at time 0"],
+         "# comment\n10 293.15\n20 393.15\n"),
+    case("file-three-columns", "file program.txt", ["program.txt line 2", "two numbers"], "0 293.15\n10 393.15 K\n"),
+    case("file-negative-T", "file program.txt", ["program.txt line 2", "must be > 0 K"], "0 293.15\n10 -5\n"),
+    case("file-one-point", "file program.txt", ["empty temperature program"], "# only a start\n0 293.15\n"),
+]
+
+
+@pytest.mark.parametrize("program,file_text,words", ERRORS)
+def test_invalid_input_fails_with_one_clear_error(tmp_path, program, file_text, words):
+    if file_text is not None:
+        (tmp_path / "program.txt").write_text(file_text)
+    run = run_liggghts(common() + f"fix temp all sinter/temperature {program}\n" + outputs() + "run 10\n",
+                       tmp_path, expect_fail=True)
+    errors = run.error_lines()
+    assert len(errors) == 1, errors                               # one rank: one ERROR line
+    assert "fix sinter/temperature" in errors[0], errors[0]
+    for w in words:
+        assert w in errors[0], (w, errors[0])
