@@ -95,6 +95,7 @@ void ComputeSinterDensity::init()
 double ComputeSinterDensity::compute_scalar()
 {
   compute_vector();
+  invoked_scalar = update->ntimestep;
   scalar = vector[0];
   return scalar;
 }

@@ -1,0 +1,63 @@
+"""Command line of postproc: ``python -m postproc SUBCOMMAND ...``.
+
+Each subcommand registers itself in :data:`SUBCOMMANDS` as ``name: (add_arguments, run)``;
+``run(args)`` returns the exit code.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+
+
+def _generate_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--out", required=True, help="output folder (loose.data, sizes.csv, dense.*, checks.json)")
+    p.add_argument("--scale", type=float, default=1.0, help="fraction of the Table 1 particle counts (default 1)")
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--phi-loose", type=float, default=0.3, help="packing fraction of the loose packing")
+    p.add_argument("--phi", type=float, default=0.60, help="target packing fraction of the compaction")
+    p.add_argument("--mass-scale", type=float, default=1.0, help="density factor (time/mass scaling)")
+    p.add_argument("--compact", action=argparse.BooleanOptionalAction, default=True,
+                   help="run LIGGGHTS (examples/specimen/in.generate) and check the dense specimen")
+    p.add_argument("--np", type=int, default=1, help="MPI ranks for LIGGGHTS")
+    p.add_argument("--ncell", type=int, default=3, help="sub-cells per edge for the uniformity check")
+    p.add_argument("--contact-gap", type=float, default=0.01,
+                   help="contacts for the fabric: gap < this x (ri + rj) (0: overlapping pairs only)")
+    p.add_argument("--size-file", action="append", default=[], metavar="TYPE=PATH",
+                   help="measured diameters [um] for a phase (1 NiAl, 2 Al2O3) instead of Table 1")
+
+
+def _generate(args) -> int:
+    from . import specimen
+    phases = [dict(p) for p in specimen.TABLE1_PHASES]
+    for item in args.size_file:
+        t, _, path = item.partition("=")
+        phase = next(p for p in phases if p["type"] == int(t))
+        for k in ("mean", "std", "min", "max", "count"):
+            phase.pop(k)
+        phase["file"] = path
+    try:
+        res = specimen.generate(args.out, phases, scale=args.scale, seed=args.seed, phi_loose=args.phi_loose,
+                                phi=args.phi, mass_scale=args.mass_scale, compact=args.compact,
+                                nprocs=args.np, ncell=args.ncell, gap=args.contact_gap)
+    except (ValueError, RuntimeError, OSError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    verdict = ("all checks passed" if res["ok"] else "CHECKS FAILED") if args.compact else "sizes and loose packing only"
+    print(f"{args.out}/checks.json: {verdict} ({res['time_total_s']:.1f} s)")
+    return 0 if res["ok"] else 1
+
+
+SUBCOMMANDS = {"generate": (_generate_arguments, _generate)}
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m postproc", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    for name, (add_arguments, _) in SUBCOMMANDS.items():
+        add_arguments(sub.add_parser(name, help=f"{name} (see --help)"))
+    args = parser.parse_args(argv)
+    return SUBCOMMANDS[args.command][1](args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
