@@ -39,7 +39,7 @@ thermo_modify format float %.15g
 timestep 1e-10
 run 0
 variable r equal c_rho
-print "RHO_REL ${r}"
+print "RHO_REL ${{r}}"
 """
 
 
