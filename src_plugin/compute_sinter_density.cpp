@@ -95,8 +95,6 @@ void ComputeSinterDensity::init()
 double ComputeSinterDensity::compute_scalar()
 {
   compute_vector();
-  invoked_scalar = update->ntimestep;
-  scalar = vector[0];
   return scalar;
 }
 
@@ -131,6 +129,8 @@ void ComputeSinterDensity::compute_vector()
   const double rho_theo = SinterLaw::theoretical_density(phases, dT);
   const double bulk = SinterLaw::specimen_mass(phases) / V;
   vector[0] = SinterLaw::relative_density(bulk, rho_theo);
+  scalar = vector[0];                    // scalar and vector come together: both current
+  invoked_scalar = update->ntimestep;
   vector[1] = rho_theo;
   vector[2] = bulk;
   vector[3] = V;
