@@ -23,7 +23,7 @@ const char *FIXNAME = "fix sinter/press";
 }
 
 FixSinterPress::FixSinterPress(LAMMPS *lmp, int narg, char **arg) :
-  Fix(lmp, narg, arg), program_("pressure", "Pa", false), t_(0.0), t_base_(0.0), step_base_(0), rate_max_(1e-3), gain_(0.02), pscale_(0.0),
+  Fix(lmp, narg, arg), program_("pressure", "Pa", false), t_(0.0), t_base_(0.0), step_base_(0), rate_max_(0.0), gain_(0.1), pscale_(0.0),
   p_target_(0.0), p_measured_(0.0), strain_rate_(0.0), id_temp_(NULL), id_press_(NULL), pressure_(NULL)
 {
   vector_flag = 1;
@@ -60,6 +60,9 @@ FixSinterPress::FixSinterPress(LAMMPS *lmp, int narg, char **arg) :
     }
     iarg += 2;
   }
+  if (rate_max_ == 0.0)
+    error->all(FLERR, "fix sinter/press: give rate_max E, the largest axial strain rate [1/s] of the punch "
+                      "(it depends on the time/mass scaling, see the fix documentation)");
   if (pscale_ == 0.0) pscale_ = program_.max_value();
   if (!(pscale_ > 0.0))
     error->all(FLERR, "fix sinter/press: the pressure program is zero throughout; give pressure_scale");

@@ -1,7 +1,7 @@
 /* ----------------------------------------------------------------------
    liggghts-sinter: fix sinter/press
 
-   fix ID all sinter/press start p0 SEGMENT ... [rate_max E] [gain g] [pressure_scale P]
+   fix ID all sinter/press start p0 SEGMENT ... rate_max E [gain g] [pressure_scale P]
    fix ID all sinter/press file PATH ...
      SEGMENT = ramp p rate R | ramp p time t | hold t                  (Pa, Pa/s, s)
 
@@ -13,8 +13,12 @@
    Control law (every step, after the forces):
      eps_dot = -rate_max * tanh((p(t) - sigma_zz) / (gain * P)),
      P = pressure_scale (default: the program's largest pressure),
-   i.e. it compresses when the measured stress is below the target. Defaults:
-   rate_max 1e-3 1/s, gain 0.02.
+   i.e. it compresses when the measured stress is below the target. rate_max
+   [1/s] is required (it depends on the time/mass scaling); gain defaults to 0.1.
+   Tuning: the loop time constant gain*P/(M*rate_max) (M: constrained modulus
+   of the packing) must be long against the elastic wave transit time
+   L_z/sqrt(M/rho_bulk), else the servo rings; a real-mass 20 um NiAl-Al2O3
+   specimen holds 30 MPa within 0.2 % with rate_max 3e4, gain 0.1 (tests).
    Output: f_ID[1..6] = target p [Pa], measured sigma_zz [Pa], z length [m],
    strain rate [1/s], segment (1-based), program time [s].
    The program time is written to restart files.

@@ -64,3 +64,93 @@ def test_density_eq15_eq16_on_lattice(tmp_path, T_celsius):
     if T_celsius == 20.0:
         assert row["rho[2]"] == pytest.approx(5522.0, rel=1e-12)             # 0.8*5910 + 0.2*3970
         assert row["rho[1]"] == pytest.approx(math.pi / 6 * (2 * R / A) ** 3, rel=1e-12)
+
+
+# ------------------------------------------------------------------ fix sinter/press on a packing
+
+@pytest.fixture(scope="module")
+def dense_specimen(tmp_path_factory):
+    """A reduced dense NiAl-Al2O3 specimen from the generator (198 particles, periodic box)."""
+    from postproc import specimen
+    out = tmp_path_factory.mktemp("specimen")
+    specimen.generate(out, scale=0.04, seed=4)
+    return out
+
+
+PRESS_PROGRAM = "start 0 ramp 30e6 time 10e-6 hold 4e-6 ramp 45e6 time 2e-6 hold 2e-6 ramp 0 time 2e-6 hold 1e-6"
+BREAKS = [0, 10e-6, 14e-6, 16e-6, 18e-6, 20e-6, 21e-6]      # breakpoint times of PRESS_PROGRAM [s]
+
+
+def test_press_follows_program_and_holds(tmp_path, dense_specimen):
+    dt = 5e-11
+    script = f"""atom_style granular
+atom_modify map array
+boundary p p p
+newton off
+communicate single vel yes
+units si
+read_data {dense_specimen / 'dense.data'}
+neighbor 5e-7 bin
+neigh_modify delay 0
+{materials()}pair_style gran model sinter tangential history
+pair_coeff * *
+fix temp all sinter/temperature start 293.15 hold 1
+fix integr all nve/sphere
+fix press all sinter/press {PRESS_PROGRAM} rate_max 3e4 gain 0.1
+timestep {dt}
+thermo_style custom step time f_press[1] f_press[2] f_press[3] f_press[5] atoms
+thermo_modify format float %.12g lost error
+thermo 100
+run {int(round(BREAKS[-1] / dt))}
+"""
+    run = run_liggghts(script, tmp_path, timeout=300)
+    th = run.thermo[-1]
+    t, target, measured = th.Time.to_numpy(), th["press[1]"].to_numpy(), th["press[2]"].to_numpy()
+    assert (th.Atoms == th.Atoms.iloc[0]).all()
+
+    def windows(t0, t1):
+        """averages of the measured pressure over windows of 1 % of the segment [t0, t1]"""
+        edges = np.linspace(t0, t1, 101)
+        k = np.digitize(t, edges)
+        return np.array([measured[k == i].mean() for i in range(1, 101) if (k == i).any()])
+
+    for (t0, t1), p in (((BREAKS[1], BREAKS[2]), 30e6), ((BREAKS[3], BREAKS[4]), 45e6)):
+        settled = windows(t0 + 0.3 * (t1 - t0), t1)       # after the first 30 % of the hold
+        assert np.all(np.abs(settled / p - 1) <= 0.02), (p, settled.min(), settled.max())
+        in_hold = (t >= t0) & (t <= t1)
+        assert measured[in_hold].max() <= 1.05 * p, "overshoot in the hold"
+    ramp = (t > BREAKS[2] + 0.1 * (BREAKS[3] - BREAKS[2])) & (t < BREAKS[3])
+    assert np.all(np.abs(measured[ramp] - target[ramp]) <= 0.02 * 45e6), "ramp 30 -> 45 MPa not followed"
+    assert measured[t > BREAKS[5] + 0.5e-6].max() < 0.05 * 45e6, "not unloaded"
+    # segment index (f_press[5]) follows the breakpoints
+    seg = th["press[5]"].to_numpy()
+    assert seg[0] == 1 and np.all(np.diff(seg) >= 0) and set(seg) >= {1, 2, 3, 4, 5, 6}
+
+
+@pytest.mark.parametrize("line,words", [
+    ("fix press all sinter/press start 0 ramp -5e6 time 1e-6 rate_max 1e3", ["sinter/press", "pressure must be >= 0 Pa"]),
+    ("fix press all sinter/press start 0 ramp 30e6 time 1e-6", ["sinter/press", "rate_max"]),
+    ("fix press all sinter/press start 0 ramp 30e6 time 1e-6 rate_max 1e3 gain -1", ["gain must be > 0"]),
+    ("fix press all sinter/press start 0 ramp 30e6 time 1e-6 rate_max 1e3 servo 1", ["unknown or incomplete keyword 'servo'"]),
+    ("fix press all sinter/press start 0 hold 1e-6 rate_max 1e3", ["zero throughout", "pressure_scale"]),
+    ("compute rho2 all sinter/density nofix density 5910 3970 0", ["'nofix' is not the ID of a fix sinter/temperature"]),
+    ("compute rho2 all sinter/density temp density 5910 -3970 0", ["density of type 2", "-3970"]),
+    ("compute rho2 all sinter/density temp density 5910 3970", ["one density per atom type"]),
+    ("compute rho2 all sinter/density temp density 5910 3970 0 volume v_nothere", ["volume variable 'nothere'"]),
+])
+def test_process_fix_input_errors(tmp_path, line, words):
+    script = lattice_script(293.15).replace("run 0\n", line + "\nthermo_style custom step c_rho\nrun 0\n")
+    if "rho2" in line:
+        script = script.replace("thermo_style custom step c_rho\n", "thermo_style custom step c_rho2\n")
+    run = run_liggghts(script, tmp_path, expect_fail=True)
+    errors = run.error_lines()
+    assert errors, run.tail()
+    for w in words:
+        assert w in errors[0], (w, errors[0])
+
+
+def test_press_needs_periodic_box(tmp_path):
+    script = lattice_script(293.15).replace("boundary p p p", "boundary p p f").replace(
+        "run 0\n", "fix press all sinter/press start 0 ramp 1e6 time 1e-6 rate_max 1e3\nrun 0\n")
+    run = run_liggghts(script, tmp_path, expect_fail=True)
+    assert "periodic in x, y and z" in run.error_lines()[0]
