@@ -71,7 +71,8 @@ else()
   message(STATUS "VTK not used: dump */vtk styles are compiled out (use dump custom + postproc instead)")
 endif()
 
-add_executable(liggghts ${LIGGGHTS_SOURCES} ${PLUGIN_SOURCES})
+# plugin sources first: their compile errors show within seconds of a fresh build
+add_executable(liggghts ${PLUGIN_SOURCES} ${LIGGGHTS_SOURCES})
 add_dependencies(liggghts liggghts_styles)
 set_target_properties(liggghts PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
 target_include_directories(liggghts PRIVATE "${LIGGGHTS_SRC_DIR}" "${CMAKE_SOURCE_DIR}/src_plugin")

@@ -19,7 +19,8 @@ if [ ${#need_apt[@]} -gt 0 ]; then
 fi
 
 py=${PYTHON:-python3}
-if ! "$py" -c "import postproc, scipy, matplotlib, pytest" >/dev/null 2>&1 || \
+if [ "${LIGGGHTS_SINTER_SKIP_PIP:-0}" = 1 ]; then :
+elif ! "$py" -c "import postproc, scipy, matplotlib, pytest" >/dev/null 2>&1 || \
    [ "$repo/requirements.txt" -nt "$build/.pip.stamp" ]; then
   echo "== installing Python packages (requirements.txt, postproc)"
   "$py" -m pip install -q --disable-pip-version-check --root-user-action=ignore -r "$repo/requirements.txt"

@@ -77,7 +77,7 @@ dump_modify dl format "%.16g %.16g %.16g %.16g %.16g %.16g %.16g"
         return history(folder, self.dt)
 
 
-def history(folder, dt: float) -> pd.DataFrame:
+def history(folder, dt: float) -> pd.DataFrame:  # noqa: E302
     """Per dump step: time, overlap u from positions, contact state / neck / u_v (NaN if no contact)."""
     rows = []
     contacts = {step: df for step, _, df in postproc.read_dump_local(

@@ -47,7 +47,31 @@ def _generate(args) -> int:
     return 0 if res["ok"] else 1
 
 
-SUBCOMMANDS = {"generate": (_generate_arguments, _generate)}
+def _pair_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("run", help="folder of a two-particle run (particles.dump, contacts.dump, log.liggghts)")
+    p.add_argument("--out", help="output folder for pair_history.csv / .png (default: the run folder)")
+
+
+def _pair(args) -> int:
+    from pathlib import Path
+    from .pair_history import plot_pair_history, read_pair_history, with_temperature
+    from .readers import ReadError
+    run, out = Path(args.run), Path(args.out or args.run)
+    try:
+        df = with_temperature(read_pair_history(run), run / "log.liggghts")
+    except (ReadError, ValueError, OSError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    out.mkdir(parents=True, exist_ok=True)
+    df.to_csv(out / "pair_history.csv", index=False)
+    plot_pair_history(df, out / "pair_history.png")
+    last = df.iloc[-1]
+    print(f"{out}/pair_history.csv, .png: {len(df)} frames; final state {last.state:.0f}, "
+          f"a/r_min {last.neck_over_rmin:.3f}")
+    return 0
+
+
+SUBCOMMANDS = {"generate": (_generate_arguments, _generate), "pair": (_pair_arguments, _pair)}
 
 
 def main(argv=None) -> int:
