@@ -108,7 +108,7 @@ public:
       double *hist = sidata.contact_history;
       if (sidata.computeflag && sidata.shearupdate)
         advance(hist, it, jt, reff, rmin, u, sidata.vn, E);
-      Fel = normalElasticForce(hist, it, jt, reff, u, E, kn);
+      Fel = normalElasticForce(hist, it, jt, reff, u, hertz_a, E, kn);
       contact_a = hist[neck_off] > hertz_a ? hist[neck_off] : hertz_a;
       damped = hist[state_off] != SinterLaw::SINTERING;  // Eq. (6): the Maxwell dashpot is the dissipation
     }
@@ -157,7 +157,7 @@ public:
     if (scdata.computeflag && scdata.shearupdate)
       advance(hist, it, jt, reff, rmin, u, vn, E);
     double kn;
-    const double Fel = normalElasticForce(hist, it, jt, reff, u, E, kn);
+    const double Fel = normalElasticForce(hist, it, jt, reff, u, 0.0, E, kn);
 
     const double mi = atom->rmass ? atom->rmass[i] : atom->mass[it];
     const double mj = atom->rmass ? atom->rmass[j] : atom->mass[jt];
@@ -177,15 +177,15 @@ private:
   inline void advance(double *hist, int it, int jt, double reff, double rmin, double u, double vn, double E)
   {
     using namespace SinterLaw;
-    const SinterParams::PairConstants &pc = table.pair(it, jt);
+    if (hist[pair_off] == 0.0) hist[pair_off] = it < jt ? 100 * it + jt : 100 * jt + it;   // new contact
     const SinterParams::PairRates &pr = table.rates(it, jt);
+    int state = static_cast<int>(hist[state_off]);
+    if (state == BOND || (state == COMPACTION && !pr.sintering)) return;   // nothing evolves
+    const SinterParams::PairConstants &pc = table.pair(it, jt);
     const double dt = update->dt;
     const double a_floor = pc.neck_floor * rmin;
     const double a_max = rmin * pc.sin_half_psi;                     // Eq. (14)
-    hist[pair_off] = it < jt ? 100 * it + jt : 100 * jt + it;
-
-    int state = static_cast<int>(hist[state_off]);
-    if (state == COMPACTION && pr.sintering) {            // Eq. (12): the neck at the start of sintering
+    if (state == COMPACTION) {                            // starts sintering; Eq. (12): initial neck
       const double a0 = initial_neck(rmin, u);
       hist[neck_off] = a0 > a_floor ? a0 : a_floor;
       hist[uv_off] = 0.0;                                 // spring takes all the overlap at first
@@ -213,22 +213,25 @@ private:
   }
 
   // Elastic + driving part of the normal force for the stored state (no history change).
-  inline double normalElasticForce(const double *hist, int it, int jt, double reff, double u, double E, double &kn) const
+  // hertz_a = sqrt(reff u) (0 when separated)
+  inline double normalElasticForce(const double *hist, int it, int jt, double reff, double u, double hertz_a,
+                                   double E, double &kn) const
   {
     using namespace SinterLaw;
     const int state = static_cast<int>(hist[state_off]);
+    if (state == COMPACTION) {                       // Eq. (1): 4/3 E sqrt(r) u^3/2 = 4/3 E sqrt(r u) u
+      kn = 2.0 * E * hertz_a;
+      return 4.0 / 3.0 * E * hertz_a * u;
+    }
     if (state == BOND) {
       kn = bond_stiffness(E, hist[neck_off]);
       return kn * (u - hist[uv_off]);
     }
-    const double K = hertz_prefactor(E, reff);
-    if (state == SINTERING) {
-      const double ue = u - hist[uv_off];
-      kn = 1.5 * K * std::sqrt(std::fabs(ue));
-      return hertz_force(K, ue) - driving(table.pair(it, jt), reff, hist[neck_off]);   // Eq. (6)
-    }
-    kn = 1.5 * K * std::sqrt(u > 0.0 ? u : 0.0);
-    return u > 0.0 ? hertz_force(K, u) : 0.0;                                      // Eq. (1)
+    const double K = hertz_prefactor(E, reff);      // SINTERING
+    const double ue = u - hist[uv_off];
+    const double sqrt_ue = std::sqrt(std::fabs(ue));
+    kn = 1.5 * K * sqrt_ue;
+    return K * ue * sqrt_ue - driving(table.pair(it, jt), reff, hist[neck_off]);        // Eq. (6), A11
   }
 
   // Eq. (11) with the per-pair on/off factor folded into drive_coeff = pi gamma_s (0 or 1)

@@ -92,16 +92,15 @@ inline double maxwell_elastic_overlap(double K, double eta, double dt, double u,
   const double bm = std::fabs(b);
   const double c = dt * K / eta;               // ratio of step to relaxation time scale
   // In y = sqrt(|u_e|): h(y) = y^2 + c y^3 - |b| = 0, h convex increasing for y > 0, so
-  // Newton from an upper bound converges monotonically. Both sqrt(|b|) (no flow) and
-  // cbrt(|b|/c) (no elasticity) bound the root from above.
+  // Newton from an upper bound converges monotonically. sqrt(|b|) (no flow) bounds the root
+  // from above, and so does cbrt(|b|/c) (no elasticity), the tighter one when c sqrt(|b|) > 1.
   double y = std::sqrt(bm);
-  const double y_visc = std::cbrt(bm / c);
-  if (y_visc < y) y = y_visc;
+  if (c * y > 1.0) y = std::cbrt(bm / c);
   for (int it = 0; it < 60; ++it) {
-    const double h = y * y + c * y * y * y - bm;
-    const double dy = h / (2.0 * y + 3.0 * c * y * y);
+    const double cy = c * y;
+    const double dy = (y * y * (1.0 + cy) - bm) / (y * (2.0 + 3.0 * cy));
     y -= dy;
-    if (dy <= 1e-14 * y) break;
+    if (dy <= 1e-12 * y) break;
   }
   const double ue = y * y;
   return b > 0.0 ? ue : -ue;

@@ -15,7 +15,7 @@ NIAL_D0 = {"D0_11": 2.55e-5 * D0_SCALE}
 
 def compare_with_reference(tp: TwoParticle, pair: ref.Pair, folder, variables, D0_scale=D0_SCALE, T=T_SINTER):
     h = tp.run(folder, variables=variables)
-    m1, m2 = h.m1.iloc[0], h.m2.iloc[0]
+    m1, m2 = h.mass1.iloc[0], h.mass2.iloc[0]
     sol, t_switch, a_max = ref.integrate(pair, T, tp.r1, tp.r2, m1, m2, tp.u0, tp.steps * tp.dt,
                                          load=tp.load, D0_scale=D0_scale)
     sint = h[(h.state == 1) & (h.time > 0)]

@@ -3,13 +3,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
 import pandas as pd
 
-import postproc
 from harness import header, materials, run_liggghts
-
-LOCAL_COLUMNS = ["id1", "id2", "periodic", "state", "neck", "uv", "pair"]
+from postproc.pair_history import read_pair_history
 
 
 @dataclass
@@ -77,20 +74,5 @@ dump_modify dl format "%.16g %.16g %.16g %.16g %.16g %.16g %.16g"
         return history(folder, self.dt)
 
 
-def history(folder, dt: float) -> pd.DataFrame:  # noqa: E302
-    """Per dump step: time, overlap u from positions, contact state / neck / u_v (NaN if no contact)."""
-    rows = []
-    contacts = {step: df for step, _, df in postproc.read_dump_local(
-        folder / "contacts.dump", columns=LOCAL_COLUMNS, int_columns=["id1", "id2"])}
-    for step, _, atoms in postproc.read_dump(folder / "particles.dump"):
-        a1, a2 = atoms.iloc[0], atoms.iloc[1]
-        dist = float(np.linalg.norm(atoms[["x", "y", "z"]].to_numpy()[1] - atoms[["x", "y", "z"]].to_numpy()[0]))
-        row = {"step": step, "time": step * dt, "u": a1.radius + a2.radius - dist, "r1": a1.radius,
-               "r2": a2.radius, "m1": a1.mass, "m2": a2.mass, "fz1": a1.fz, "fz2": a2.fz,
-               "fx1": a1.fx, "fx2": a2.fx, "x1": a1.x}
-        c = contacts.get(step)
-        if c is not None and len(c):
-            row.update(state=float(c.state.iloc[0]), neck=float(c.neck.iloc[0]), uv=float(c.uv.iloc[0]),
-                       pair=float(c.pair.iloc[0]))
-        rows.append(row)
-    return pd.DataFrame(rows)
+def history(folder, dt: float) -> pd.DataFrame:
+    return read_pair_history(folder, dt)
