@@ -4,6 +4,8 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
+# the repository's own postproc, whatever copy pip has installed
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "postproc" / "src"))
 
 
 def pytest_configure(config):

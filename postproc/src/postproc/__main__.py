@@ -71,7 +71,34 @@ def _pair(args) -> int:
     return 0
 
 
-SUBCOMMANDS = {"generate": (_generate_arguments, _generate), "pair": (_pair_arguments, _pair)}
+def _sizes_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("sizes_csv", metavar="SIZES_CSV", help="particle sizes (columns type, diameter_um; e.g. sizes.csv)")
+    p.add_argument("--out", help="output folder for fig04_05_size_distribution.csv / .png (default: the CSV's folder)")
+    p.add_argument("--scale", type=float, default=1.0, help="specimen scale for the Table 1 count targets (default 1)")
+
+
+def _sizes(args) -> int:
+    from pathlib import Path
+    import pandas as pd
+    from .figures import size_distribution, write_figure
+    from .readers import require_columns
+    from .specimen import TABLE1_PHASES, format_statistics, size_statistics
+    path = Path(args.sizes_csv)
+    try:
+        sizes = pd.read_csv(path)
+        require_columns(sizes, ["type", "diameter_um"], path)
+        table = size_distribution(sizes, phase_names={p["type"]: p["name"] for p in TABLE1_PHASES})
+    except (ValueError, OSError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    csv, png = write_figure(table, Path(args.out) if args.out else path.parent, "fig04_05_size_distribution")
+    print(format_statistics(size_statistics(sizes, TABLE1_PHASES, args.scale)))
+    print(f"{csv}, {png.name}: {len(table)} bins of {len(sizes)} particles")
+    return 0
+
+
+SUBCOMMANDS = {"generate": (_generate_arguments, _generate), "pair": (_pair_arguments, _pair),
+               "sizes": (_sizes_arguments, _sizes)}
 
 
 def main(argv=None) -> int:
