@@ -1,5 +1,6 @@
 """compute sinter/density (Eq. 15-16) and fix sinter/press, against hand calculations."""
 import math
+import re
 
 import numpy as np
 import pytest
@@ -81,7 +82,8 @@ PRESS_PROGRAM = "start 0 ramp 30e6 time 10e-6 hold 4e-6 ramp 45e6 time 2e-6 hold
 BREAKS = [0, 10e-6, 14e-6, 16e-6, 18e-6, 20e-6, 21e-6]      # breakpoint times of PRESS_PROGRAM [s]
 
 
-def test_press_follows_program_and_holds(tmp_path, dense_specimen):
+@pytest.mark.parametrize("nprocs", [1, pytest.param(2, marks=pytest.mark.mpi)])
+def test_press_follows_program_and_holds(tmp_path, dense_specimen, nprocs):
     dt = 5e-11
     script = f"""atom_style granular
 atom_modify map array
@@ -103,7 +105,9 @@ thermo_modify format float %.12g lost error
 thermo 100
 run {int(round(BREAKS[-1] / dt))}
 """
-    run = run_liggghts(script, tmp_path, timeout=300)
+    run = run_liggghts(script, tmp_path, timeout=300, nprocs=nprocs)
+    grid = re.search(r"(\d+) by (\d+) by (\d+) MPI processor grid", run.log_path.read_text())
+    assert math.prod(int(g) for g in grid.groups()) == nprocs      # 2 ranks: split along z, the pressed axis
     th = run.thermo[-1]
     t, target, measured = th.Time.to_numpy(), th["press[1]"].to_numpy(), th["press[2]"].to_numpy()
     assert (th.Atoms == th.Atoms.iloc[0]).all()
