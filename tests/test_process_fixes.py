@@ -158,3 +158,31 @@ def test_press_needs_periodic_box(tmp_path):
         "run 0\n", "fix press all sinter/press start 0 ramp 1e6 time 1e-6 rate_max 1e3\nrun 0\n")
     run = run_liggghts(script, tmp_path, expect_fail=True)
     assert "periodic in x, y and z" in run.error_lines()[0]
+
+
+def test_press_restart_continues_program(tmp_path):
+    """The press program time is in the restart file: target pressure continues where it stopped."""
+    press = "fix press all sinter/press start 0 ramp 30e6 time 1e-7 hold 1e-7 rate_max 1e3"
+    thermo = "thermo_style custom step f_press[1] f_press[6] c_rho\nthermo_modify format float %.15g\nthermo 100\n"
+    first = lattice_script(293.15).replace("run 0\n", f"{press}\n{thermo}run 600\n") + "write_restart p.restart\n"
+    full = run_liggghts(lattice_script(293.15).replace("run 0\n", f"{press}\n{thermo}run 1200\n"), tmp_path / "full")
+    run_liggghts(first, tmp_path / "split")
+    second = f"""read_restart p.restart
+newton off
+communicate single vel yes
+neighbor 2e-7 bin
+neigh_modify delay 0
+{materials()}pair_style gran model sinter tangential history
+pair_coeff * *
+fix temp all sinter/temperature start 293.15 hold 1
+{press}
+compute rho all sinter/density temp density {RHO_NIAL} {RHO_AL2O3} 0
+timestep 1e-10
+{thermo}run 600
+"""
+    resumed = run_liggghts(second, tmp_path / "split").thermo[-1].set_index("Step")
+    reference = full.thermo[-1].set_index("Step").loc[resumed.index]
+    assert resumed.index.min() == 600 and resumed.index.max() == 1200
+    np.testing.assert_allclose(resumed["press[6]"], reference["press[6]"], rtol=1e-12)
+    np.testing.assert_allclose(resumed["press[1]"], reference["press[1]"], rtol=1e-9)
+    assert resumed["press[1]"].iloc[-1] == pytest.approx(30e6)
