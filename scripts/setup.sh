@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # One-time (idempotent) set-up of this machine and build of liggghts + plugin into build/.
 # System packages via apt, Python packages via pip (pinned in requirements.txt).
-# Sourced by run_example.sh and run_tests.sh; safe to run on its own.
+# Run by run-example.sh and run-tests.sh; safe to run on its own.
 set -euo pipefail
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${LIGGGHTS_SINTER_BUILD:-$repo/build}

@@ -17,7 +17,7 @@ MATERIALS = REPO / "examples" / "materials"
 def liggghts_binary() -> Path:
     path = Path(os.environ.get("LIGGGHTS_BIN", REPO / "build" / "bin" / "liggghts"))
     if not path.exists():
-        raise FileNotFoundError(f"liggghts binary not found at {path}: run ./run_tests.sh (it builds first)")
+        raise FileNotFoundError(f"liggghts binary not found at {path}: run ./run-tests.sh (it builds first)")
     return path
 
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The main job: set-up and build if needed (scripts/setup.sh), then run the default example and
 # write its results and figures into an output folder (default out/two_particle).
-#   ./run_example.sh [OUTPUT_DIR]
+#   ./run-example.sh [OUTPUT_DIR]
 # Until the hot-press cycle exists, the default example is the smallest real one the plugin has:
 # two NiAl particles pressed together through heating, sintering at 1400 degC and cooling.
 set -euo pipefail

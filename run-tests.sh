@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The whole test suite: sets up the machine and builds first when needed (scripts/setup.sh).
-#   ./run_tests.sh [pytest args]     e.g. ./run_tests.sh -m "not slow"
+#   ./run-tests.sh [pytest args]     e.g. ./run-tests.sh -m "not slow"
 set -euo pipefail
 repo=$(cd "$(dirname "$0")" && pwd)
 bash "$repo/scripts/setup.sh"
