@@ -40,7 +40,7 @@ def _generate(args) -> int:
                                 phi=args.phi, mass_scale=args.mass_scale, compact=args.compact,
                                 nprocs=args.np, ncell=args.ncell, gap=args.contact_gap)
     except (ValueError, RuntimeError, OSError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"ERROR: {exc}", file=sys.stderr)
         return 2
     verdict = ("all checks passed" if res["ok"] else "CHECKS FAILED") if args.compact else "sizes and loose packing only"
     print(f"{args.out}/checks.json: {verdict} ({res['time_total_s']:.1f} s)")
@@ -60,7 +60,7 @@ def _pair(args) -> int:
     try:
         df = with_temperature(read_pair_history(run), run / "log.liggghts")
     except (ReadError, ValueError, OSError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"ERROR: {exc}", file=sys.stderr)
         return 2
     out.mkdir(parents=True, exist_ok=True)
     df.to_csv(out / "pair_history.csv", index=False)
@@ -89,7 +89,7 @@ def _sizes(args) -> int:
         require_columns(sizes, ["type", "diameter_um"], path)
         table = size_distribution(sizes, phase_names={p["type"]: p["name"] for p in TABLE1_PHASES})
     except (ValueError, OSError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"ERROR: {exc}", file=sys.stderr)
         return 2
     csv, png = write_figure(table, Path(args.out) if args.out else path.parent, "fig04_05_size_distribution")
     print(format_statistics(size_statistics(sizes, TABLE1_PHASES, args.scale)))
