@@ -18,7 +18,7 @@
    Tuning: the loop time constant gain*P/(M*rate_max) (M: constrained modulus
    of the packing) must be long against the elastic wave transit time
    L_z/sqrt(M/rho_bulk), else the servo rings; a real-mass 20 um NiAl-Al2O3
-   specimen holds 30 MPa within 0.2 % with rate_max 3e4, gain 0.1 (tests).
+   specimen holds 30 MPa within 0.01 % with rate_max 3e4, gain 0.1 (tests).
    Output: f_ID[1..6] = target p [Pa], measured sigma_zz [Pa], z length [m],
    strain rate [1/s], segment (1-based), program time [s].
    The program time is written to restart files.
