@@ -23,7 +23,7 @@ const char *FIXNAME = "fix sinter/press";
 }
 
 FixSinterPress::FixSinterPress(LAMMPS *lmp, int narg, char **arg) :
-  Fix(lmp, narg, arg), program_("pressure", "Pa", false), t_(0.0), t_base_(0.0), step_base_(0), rate_max_(0.0), gain_(0.1), pscale_(0.0),
+  Fix(lmp, narg, arg), program_("pressure", "Pa", false), rate_max_(0.0), gain_(0.1), pscale_(0.0),
   p_target_(0.0), p_measured_(0.0), strain_rate_(0.0), id_temp_(NULL), id_press_(NULL), pressure_(NULL)
 {
   vector_flag = 1;
@@ -97,8 +97,7 @@ void FixSinterPress::init()
   const int icompute = modify->find_compute(id_press_);
   if (icompute < 0) error->all(FLERR, "fix sinter/press: its pressure compute was deleted");
   pressure_ = modify->compute[icompute];
-  t_base_ = t_;                       // program time = t_base + (step - step_base) dt
-  step_base_ = update->ntimestep;
+  clock_.rebase(update->ntimestep);
 }
 
 // axial stress, compression positive (LAMMPS pressure sign), from the virial of the last force call
@@ -110,15 +109,15 @@ double FixSinterPress::measured_stress()
 
 void FixSinterPress::setup(int)
 {
-  p_target_ = program_.value(t_);
+  p_target_ = program_.value(clock_.t);
   p_measured_ = measured_stress();
   pressure_->addstep(update->ntimestep + 1);
 }
 
 void FixSinterPress::end_of_step()
 {
-  t_ = t_base_ + (update->ntimestep - step_base_) * update->dt;
-  p_target_ = program_.value(t_);
+  clock_.advance(update->ntimestep, update->dt);
+  p_target_ = program_.value(clock_.t);
   p_measured_ = measured_stress();
   strain_rate_ = -rate_max_ * std::tanh((p_target_ - p_measured_) / (gain_ * pscale_));
 
@@ -145,22 +144,17 @@ double FixSinterPress::compute_vector(int n)
     case 1: return p_measured_;
     case 2: return domain->zprd;
     case 3: return strain_rate_;
-    case 4: return program_.segment(t_);
-    default: return t_;
+    case 4: return program_.segment(clock_.t);
+    default: return clock_.t;
   }
 }
 
 void FixSinterPress::write_restart(FILE *fp)
 {
-  double list[1] = {t_};
-  if (comm->me == 0) {
-    int size = sizeof(list);
-    fwrite(&size, sizeof(int), 1, fp);
-    fwrite(list, sizeof(double), 1, fp);
-  }
+  LIGGGHTS_SINTER::write_program_state(fp, comm->me, clock_, program_);
 }
 
 void FixSinterPress::restart(char *buf)
 {
-  t_ = reinterpret_cast<double *>(buf)[0];
+  LIGGGHTS_SINTER::read_program_state(error, FIXNAME, buf, clock_, program_);
 }

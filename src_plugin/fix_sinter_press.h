@@ -52,9 +52,7 @@ private:
   double measured_stress();
 
   SinterLaw::PiecewiseLinearProgram program_;
-  double t_;              // program time [s]
-  double t_base_;
-  bigint step_base_;
+  SinterLaw::ProgramClock clock_;   // program time [s]
   double rate_max_, gain_, pscale_;
   double p_target_, p_measured_, strain_rate_;
   char *id_temp_, *id_press_;

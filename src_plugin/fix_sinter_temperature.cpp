@@ -26,7 +26,7 @@ const char *FIXNAME = "fix sinter/temperature";
 }
 
 FixSinterTemperature::FixSinterTemperature(LAMMPS *lmp, int narg, char **arg) :
-  Fix(lmp, narg, arg), program_("temperature", "K", true), t_(0.0), t_base_(0.0), step_base_(0), T_(0.0), Tref_(293.15), expand_(false),
+  Fix(lmp, narg, arg), program_("temperature", "K", true), T_(0.0), Tref_(293.15), expand_(false),
   fix_rref_(NULL), rref_name_(NULL)
 {
   scalar_flag = 1;
@@ -101,9 +101,7 @@ int FixSinterTemperature::setmask()
 
 void FixSinterTemperature::init()
 {
-  // program time = t_base + (step - step_base) dt: exact multiples of dt, re-based each run (dt may change)
-  t_base_ = t_;
-  step_base_ = update->ntimestep;
+  clock_.rebase(update->ntimestep);
   if (expand_) {
     fix_rref_ = static_cast<FixPropertyAtom *>(modify->find_fix_property(rref_name_, "property/atom", "scalar", 0, 0, style));
   }
@@ -117,7 +115,7 @@ double FixSinterTemperature::expansion_factor(int type, double T) const
 // T at the current program time; radii r = r_ref (1 + alpha (T - Tref)), mass kept
 void FixSinterTemperature::apply_temperature()
 {
-  T_ = program_.value(t_);
+  T_ = program_.value(clock_.t);
   if (!expand_) return;
   double *rref = fix_rref_->vector_atom;
   double *radius = atom->radius, *rmass = atom->rmass, *density = atom->density;
@@ -138,7 +136,7 @@ void FixSinterTemperature::setup(int)
 
 void FixSinterTemperature::post_integrate()
 {
-  t_ = t_base_ + (update->ntimestep - step_base_) * update->dt;
+  clock_.advance(update->ntimestep, update->dt);
   apply_temperature();
 }
 
@@ -151,9 +149,9 @@ double FixSinterTemperature::compute_vector(int n)
 {
   switch (n) {
     case 0: return T_;
-    case 1: return program_.segment(t_);
-    case 2: return t_;
-    case 3: return program_.slope(t_);
+    case 1: return program_.segment(clock_.t);
+    case 2: return clock_.t;
+    case 3: return program_.slope(clock_.t);
     default: return T_ - KELVIN_OFFSET;
   }
 }
@@ -178,20 +176,11 @@ double FixSinterTemperature::max_rad(int type)
 
 void FixSinterTemperature::write_restart(FILE *fp)
 {
-  double list[3] = {t_, static_cast<double>(program_.n_segments()), program_.end_time()};
-  if (comm->me == 0) {
-    int size = sizeof(list);
-    fwrite(&size, sizeof(int), 1, fp);
-    fwrite(list, sizeof(double), 3, fp);
-  }
+  LIGGGHTS_SINTER::write_program_state(fp, comm->me, clock_, program_);
 }
 
 void FixSinterTemperature::restart(char *buf)
 {
-  const double *list = reinterpret_cast<double *>(buf);
-  t_ = list[0];
-  if (static_cast<int>(list[1]) != program_.n_segments() || list[2] != program_.end_time())
-    error->warning(FLERR, "fix sinter/temperature: the program differs from the one in the restart file; "
-                          "continuing the new program at the saved program time");
-  T_ = program_.value(t_);
+  LIGGGHTS_SINTER::read_program_state(error, FIXNAME, buf, clock_, program_);
+  T_ = program_.value(clock_.t);
 }

@@ -44,7 +44,7 @@ public:
 
   // read by the sinter contact model
   double temperature() const { return T_; }
-  bool cooling() const { return program_.slope(t_) < 0.0; }
+  bool cooling() const { return program_.slope(clock_.t) < 0.0; }
   double expansion_coefficient(int type) const { return alpha_[type]; }
   double reference_temperature() const { return Tref_; }
 
@@ -53,10 +53,8 @@ private:
   double expansion_factor(int type, double T) const;
 
   SinterLaw::PiecewiseLinearProgram program_;
-  double t_;                   // time since the program started [s]
-  double t_base_;              // program time at step_base_ (re-based at each run's init)
-  bigint step_base_;
-  double T_;                   // temperature at t_ [K]
+  SinterLaw::ProgramClock clock_;   // program time [s]
+  double T_;                   // temperature at the program time [K]
   double Tref_;                // reference temperature of the radii [K]
   std::vector<double> alpha_;  // per type, index 1..ntypes
   bool expand_;

@@ -136,6 +136,16 @@ private:
   std::vector<double> times_, values_;
 };
 
+// Program time of a fix that follows a program: t = t_base + (step - step_base) dt, exact
+// multiples of dt, re-based at each run's start (dt may change between runs).
+struct ProgramClock {
+  double t, t_base;
+  long long step_base;
+  ProgramClock() : t(0.0), t_base(0.0), step_base(0) {}
+  void rebase(long long step) { t_base = t; step_base = step; }
+  double advance(long long step, double dt) { return t = t_base + (step - step_base) * dt; }
+};
+
 } // namespace SinterLaw
 
 #endif

@@ -102,6 +102,30 @@ inline int parse_program(LAMMPS_NS::Error *error, const char *fix, int iarg, int
   return iarg;
 }
 
+// Restart state of a program-following fix: program time plus a fingerprint of the program.
+const int PROGRAM_STATE_SIZE = 3;
+
+inline void write_program_state(FILE *fp, int me, const SinterLaw::ProgramClock &clock,
+                                const SinterLaw::PiecewiseLinearProgram &program)
+{
+  const double list[PROGRAM_STATE_SIZE] = {clock.t, static_cast<double>(program.n_segments()), program.end_time()};
+  if (me == 0) {
+    const int size = sizeof(list);
+    fwrite(&size, sizeof(int), 1, fp);
+    fwrite(list, sizeof(double), PROGRAM_STATE_SIZE, fp);
+  }
+}
+
+inline void read_program_state(LAMMPS_NS::Error *error, const char *fix, const char *buf,
+                               SinterLaw::ProgramClock &clock, const SinterLaw::PiecewiseLinearProgram &program)
+{
+  const double *list = reinterpret_cast<const double *>(buf);
+  clock.t = list[0];
+  if (static_cast<int>(list[1]) != program.n_segments() || list[2] != program.end_time())
+    error->warning(FLERR, (std::string(fix) + ": the program differs from the one in the restart file; "
+                           "continuing the new program at the saved program time").c_str());
+}
+
 } // namespace LIGGGHTS_SINTER
 
 #endif
