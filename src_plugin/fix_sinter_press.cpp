@@ -10,24 +10,32 @@
 #include "domain.h"
 #include "error.h"
 #include "modify.h"
+#include "neigh_list.h"
+#include "neighbor.h"
+#include "force.h"
+#include "pair.h"
 #include "update.h"
 #include <cmath>
+#include <algorithm>
 #include <cstring>
 #include <string>
+#include <vector>
 
 using namespace LAMMPS_NS;
 using namespace FixConst;
 
 namespace {
 const char *FIXNAME = "fix sinter/press";
+inline double clamp(double v) { return v < -1.0 ? -1.0 : (v > 1.0 ? 1.0 : v); }
+const double INTEGRAL_BAND = 0.05;   // integral action only within 5 % of gain * P of the target
 }
 
 FixSinterPress::FixSinterPress(LAMMPS *lmp, int narg, char **arg) :
-  Fix(lmp, narg, arg), program_("pressure", "Pa", false), rate_max_(0.0), gain_(0.1), pscale_(0.0),
+  Fix(lmp, narg, arg), program_("pressure", "Pa", false), rate_max_(0.0), gain_(0.1), pscale_(0.0), integral_time_(0.0), integral_(0.0), lateral_(LATERAL_OPEN), pair_(NULL),
   p_target_(0.0), p_measured_(0.0), strain_rate_(0.0), id_temp_(NULL), id_press_(NULL), pressure_(NULL)
 {
   vector_flag = 1;
-  size_vector = 6;
+  size_vector = 11;
   global_freq = 1;
   extvector = 0;
   restart_global = 1;
@@ -43,10 +51,16 @@ FixSinterPress::FixSinterPress(LAMMPS *lmp, int narg, char **arg) :
   int iarg = LIGGGHTS_SINTER::parse_program(error, FIXNAME, 3, narg, arg, program_);
   while (iarg < narg) {
     const char *kw = arg[iarg];
+    if (strcmp(kw, "lateral") == 0 && iarg + 1 < narg) {
+      lateral_ = parse_lateral(arg[iarg + 1]);
+      iarg += 2;
+      continue;
+    }
     double *target = NULL;
     if (strcmp(kw, "rate_max") == 0) target = &rate_max_;
     else if (strcmp(kw, "gain") == 0) target = &gain_;
     else if (strcmp(kw, "pressure_scale") == 0) target = &pscale_;
+    else if (strcmp(kw, "integral") == 0) target = &integral_time_;
     if (!target || iarg + 1 >= narg) {
       char msg[200];
       snprintf(msg, sizeof(msg), "fix sinter/press: unknown or incomplete keyword '%s'", kw);
@@ -89,7 +103,7 @@ FixSinterPress::~FixSinterPress()
 
 int FixSinterPress::setmask()
 {
-  return END_OF_STEP;
+  return END_OF_STEP | PRE_EXCHANGE;
 }
 
 void FixSinterPress::init()
@@ -98,19 +112,67 @@ void FixSinterPress::init()
   if (icompute < 0) error->all(FLERR, "fix sinter/press: its pressure compute was deleted");
   pressure_ = modify->compute[icompute];
   clock_.rebase(update->ntimestep);
+
+  pair_ = force->pair_match("gran", 0);
 }
 
-// axial stress, compression positive (LAMMPS pressure sign), from the virial of the last force call
-double FixSinterPress::measured_stress()
+// On reneighbouring steps, before LIGGGHTS copies the contact histories by partner id: a particle
+// touching two periodic images of the same particle (or its own image) would get one history for
+// both contacts. That happens when the specimen is too small for its largest particles at the
+// density reached; stop with a clear error instead of continuing with wrong forces.
+void FixSinterPress::pre_exchange()
+{
+  if (!pair_ || !pair_->list) return;
+  const NeighList *list = pair_->list;
+  const double *const *x = atom->x;
+  const double *radius = atom->radius;
+  const int *tag = atom->tag;
+  const double range = neighbor->contactDistanceFactor;
+  int bad[2] = {0, 0}, bad_all[2] = {0, 0};
+  std::vector<int> partners;
+  // a half list holds each pair once: collect the full set of touching partners per atom
+  std::vector<std::vector<int> > touching(atom->nlocal + atom->nghost);
+  for (int ii = 0; ii < list->inum && !bad[0]; ++ii) {
+    const int i = list->ilist[ii];
+    for (int jj = 0; jj < list->numneigh[i]; ++jj) {
+      const int j = list->firstneigh[i][jj] & NEIGHMASK;
+      const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+      const double cut = range * (radius[i] + radius[j]);
+      if (dx * dx + dy * dy + dz * dz >= cut * cut) continue;
+      touching[i].push_back(tag[j]);
+      touching[j].push_back(tag[i]);
+    }
+  }
+  for (int i = 0; i < atom->nlocal && !bad[0]; ++i) {
+    partners = touching[i];
+    partners.push_back(tag[i]);                       // touching its own image counts too
+    std::sort(partners.begin(), partners.end());
+    for (size_t k = 1; k < partners.size(); ++k)
+      if (partners[k] == partners[k - 1]) { bad[0] = tag[i]; bad[1] = partners[k]; break; }
+  }
+  MPI_Allreduce(bad, bad_all, 2, MPI_INT, MPI_MAX, world);
+  if (bad_all[0]) {
+    char msg[500];
+    snprintf(msg, sizeof(msg), "fix sinter/press: particle %d touches two periodic images of particle %d "
+             "(box %g x %g x %g m): the specimen is too small for its largest particles at this density, and "
+             "LIGGGHTS keeps one contact history per partner; use a larger specimen (python -m postproc "
+             "generate --scale)", bad_all[0], bad_all[1], domain->xprd, domain->yprd, domain->zprd);
+    error->all(FLERR, msg);
+  }
+}
+
+// stresses xx, yy, zz, compression positive (LAMMPS pressure sign), from the virial of the last force call
+void FixSinterPress::measure_stresses()
 {
   pressure_->compute_vector();
-  return pressure_->vector[2];
+  for (int d = 0; d < 3; d++) stress_[d] = pressure_->vector[d];
 }
 
 void FixSinterPress::setup(int)
 {
   p_target_ = program_.value(clock_.t);
-  p_measured_ = measured_stress();
+  measure_stresses();
+  p_measured_ = stress_[2];
   pressure_->addstep(update->ntimestep + 1);
 }
 
@@ -118,23 +180,58 @@ void FixSinterPress::end_of_step()
 {
   clock_.advance(update->ntimestep, update->dt);
   p_target_ = program_.value(clock_.t);
-  p_measured_ = measured_stress();
-  strain_rate_ = -rate_max_ * std::tanh((p_target_ - p_measured_) / (gain_ * pscale_));
+  measure_stresses();
+  p_measured_ = stress_[2];
+  const double e = (p_target_ - p_measured_) / (gain_ * pscale_);
+  // PI; anti-windup: integrate only near the set point (|e| < INTEGRAL_BAND), integral clamped
+  if (integral_time_ > 0.0 && std::fabs(e) < INTEGRAL_BAND)
+    integral_ = clamp(integral_ + e * update->dt / integral_time_);
+  strain_rate_ = -rate_max_ * clamp(std::tanh(e) + integral_);
 
-  // scale the z length about the box centre, atoms remapped affinely (fix deform, remap x)
+  // die walls (x, y): rigid; 'open' lets a tensile lateral stress relax (the specimen parts from
+  // the die, which cannot pull), 'free' servos the lateral stresses to zero (ejected specimen)
+  double rate[3] = {0.0, 0.0, strain_rate_};
+  for (int d = 0; d < 2; d++) {
+    const bool relax = lateral_ == LATERAL_FREE || (lateral_ == LATERAL_OPEN && stress_[d] < 0.0);
+    if (relax) rate[d] = rate_max_ * std::tanh(stress_[d] / (gain_ * pscale_));
+  }
+
+  // scale the box lengths about the box centre, atoms remapped affinely (fix deform, remap x)
   double **x = atom->x;
   const int nlocal = atom->nlocal;
   for (int i = 0; i < nlocal; i++) domain->x2lamda(x[i], x[i]);
-  const double factor = 1.0 + strain_rate_ * update->dt;
-  const double mid = 0.5 * (domain->boxlo[2] + domain->boxhi[2]);
-  const double half = 0.5 * domain->zprd * factor;
-  domain->boxlo[2] = mid - half;
-  domain->boxhi[2] = mid + half;
+  for (int d = 0; d < 3; d++) {
+    if (rate[d] == 0.0) continue;
+    const double mid = 0.5 * (domain->boxlo[d] + domain->boxhi[d]);
+    const double half = 0.5 * (domain->boxhi[d] - domain->boxlo[d]) * (1.0 + rate[d] * update->dt);
+    domain->boxlo[d] = mid - half;
+    domain->boxhi[d] = mid + half;
+  }
   domain->set_global_box();
   domain->set_local_box();
   for (int i = 0; i < nlocal; i++) domain->lamda2x(x[i], x[i]);
 
   pressure_->addstep(update->ntimestep + 1);
+}
+
+// fix_modify ID lateral rigid|open|free: change the die between stages (e.g. free to eject)
+int FixSinterPress::modify_param(int narg, char **arg)
+{
+  if (strcmp(arg[0], "lateral") != 0) return 0;
+  if (narg < 2) error->all(FLERR, "fix_modify sinter/press: lateral needs rigid, open or free");
+  lateral_ = parse_lateral(arg[1]);
+  return 2;
+}
+
+int FixSinterPress::parse_lateral(const char *word)
+{
+  if (strcmp(word, "rigid") == 0) return LATERAL_RIGID;
+  if (strcmp(word, "open") == 0) return LATERAL_OPEN;
+  if (strcmp(word, "free") == 0) return LATERAL_FREE;
+  char msg[200];
+  snprintf(msg, sizeof(msg), "fix sinter/press: lateral must be rigid, open or free, got '%s'", word);
+  error->all(FLERR, msg);
+  return LATERAL_RIGID;
 }
 
 double FixSinterPress::compute_vector(int n)
@@ -145,16 +242,21 @@ double FixSinterPress::compute_vector(int n)
     case 2: return domain->zprd;
     case 3: return strain_rate_;
     case 4: return program_.segment(clock_.t);
-    default: return clock_.t;
+    case 5: return clock_.t;
+    case 6: return integral_;
+    case 7: return stress_[0];
+    case 8: return stress_[1];
+    case 9: return domain->xprd;
+    default: return domain->yprd;
   }
 }
 
 void FixSinterPress::write_restart(FILE *fp)
 {
-  LIGGGHTS_SINTER::write_program_state(fp, comm->me, clock_, program_);
+  LIGGGHTS_SINTER::write_program_state(fp, comm->me, clock_, program_, &integral_, 1);
 }
 
 void FixSinterPress::restart(char *buf)
 {
-  LIGGGHTS_SINTER::read_program_state(error, FIXNAME, buf, clock_, program_);
+  LIGGGHTS_SINTER::read_program_state(error, FIXNAME, buf, clock_, program_, &integral_, 1);
 }

@@ -1,27 +1,41 @@
 /* ----------------------------------------------------------------------
    liggghts-sinter: fix sinter/press
 
-   fix ID all sinter/press start p0 SEGMENT ... rate_max E [gain g] [pressure_scale P]
+   fix ID all sinter/press start p0 SEGMENT ... rate_max E [gain g] [integral Ti]
+                                   [pressure_scale P] [lateral rigid|open|free]
    fix ID all sinter/press file PATH ...
      SEGMENT = ramp p rate R | ramp p time t | hold t                  (Pa, Pa/s, s)
 
-   Uniaxial hot press in a box periodic in x, y and z: x and y are held fixed
-   (a rigid die: zero lateral strain, declared assumption A8), and the z
-   length is servo-controlled so that the axial stress sigma_zz measured from
-   the contact virial follows the pressure program p(t) (the punch).
+   Uniaxial hot press in a box periodic in x, y and z: the x and y lengths are
+   the die (declared assumption A8), and the z length is servo-controlled so
+   that the axial stress sigma_zz measured from the contact virial follows the
+   pressure program p(t) (the punch). The die (lateral, also by
+   fix_modify ID lateral ...): rigid = x, y fixed; open (default) = fixed
+   while the lateral stress is compressive, released when it would be
+   tensile (the specimen parts from the die wall; a die cannot pull);
+   free = x, y servoed to zero stress (the ejected, free-standing specimen).
    Atoms are remapped affinely with the box (as fix deform remap x).
-   Control law (every step, after the forces):
-     eps_dot = -rate_max * tanh((p(t) - sigma_zz) / (gain * P)),
+   Control law (every step, after the forces), e = (p(t) - sigma_zz) / (gain * P):
+     eps_dot = -rate_max * clamp(tanh(e) + I, -1, 1),
+     dI/dt = e / Ti while |e| < 0.05, I in [-1, 1]      (only with 'integral Ti')
      P = pressure_scale (default: the program's largest pressure),
    i.e. it compresses when the measured stress is below the target. rate_max
    [1/s] is required (it depends on the time/mass scaling); gain defaults to 0.1.
+   The integral term (PI control) supplies the steady strain rate of a
+   densifying (sintering) specimen, which a proportional servo can only
+   follow with a pressure deficit; without it I = 0.
    Tuning: the loop time constant gain*P/(M*rate_max) (M: constrained modulus
    of the packing) must be long against the elastic wave transit time
    L_z/sqrt(M/rho_bulk), else the servo rings; a real-mass 20 um NiAl-Al2O3
    specimen holds 30 MPa within 0.01 % with rate_max 3e4, gain 0.1 (tests).
-   Output: f_ID[1..6] = target p [Pa], measured sigma_zz [Pa], z length [m],
-   strain rate [1/s], segment (1-based), program time [s].
-   The program time is written to restart files.
+   Output: f_ID[1..11] = target p [Pa], measured sigma_zz [Pa], z length [m],
+   strain rate [1/s], segment (1-based), program time [s], integral term I,
+   sigma_xx, sigma_yy [Pa] (compression positive), x and y lengths [m].
+   The program time and I are written to restart files.
+   ERROR when a particle touches two periodic images of another one (checked
+   on reneighbouring steps): the specimen is too small for its largest
+   particles at the density reached (LIGGGHTS keeps one contact history per
+   partner id).
 ------------------------------------------------------------------------- */
 
 #ifdef FIX_CLASS
@@ -44,16 +58,23 @@ public:
   void init();
   void setup(int);
   void end_of_step();
+  void pre_exchange();
   double compute_vector(int);
   void write_restart(FILE *);
   void restart(char *);
+  int modify_param(int, char **);
 
 private:
-  double measured_stress();
+  enum { LATERAL_RIGID, LATERAL_OPEN, LATERAL_FREE };
+  void measure_stresses();
+  int parse_lateral(const char *);
 
   SinterLaw::PiecewiseLinearProgram program_;
   SinterLaw::ProgramClock clock_;   // program time [s]
-  double rate_max_, gain_, pscale_;
+  double rate_max_, gain_, pscale_, integral_time_, integral_;
+  class Pair *pair_;               // for the periodic-image check
+  int lateral_;                    // die walls x, y: LATERAL_*
+  double stress_[3];               // measured xx, yy, zz [Pa], compression positive
   double p_target_, p_measured_, strain_rate_;
   char *id_temp_, *id_press_;
   class Compute *pressure_;

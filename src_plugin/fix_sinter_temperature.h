@@ -41,6 +41,9 @@ public:
   void write_restart(FILE *);
   void restart(char *);
   double max_rad(int);
+  // The fix holds per-type data (expansion) for types 1..ntypes: LIGGGHTS' material check then
+  // accepts a specimen of only type 2 (a pure Al2O3 powder with the composite's type numbering).
+  int min_type() { return 1; }
 
   // read by the sinter contact model
   double temperature() const { return T_; }

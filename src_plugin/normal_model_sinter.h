@@ -7,9 +7,10 @@
                    SINTERING (Maxwell element + driving force, Eq. 4-13),
                    BOND (cohesive elastic bond with damping, Sec. 2.3, after
                    a >= a_max of Eq. 14 or when cooling starts)
-     sinter_neck   neck radius a [m]
+     sinter_neck   neck radius a [m] (COMPACTION: Eq. 12's a0 from the overlap)
      sinter_uv     SINTERING: viscous overlap u_v; BOND: rest overlap u_ref [m]
      sinter_pair   100*min(type)+max(type), so contact dumps name the pair
+     sinter_u_prev overlap u at the last update [m] (neck growth, Eq. 13)
    All are symmetric scalars (newton flag "0"). Temperature comes from
    fix sinter/temperature. Particle-wall contacts are compaction-type only.
 ------------------------------------------------------------------------- */
@@ -45,14 +46,20 @@ public:
   // Bonds act up to this separation factor of r_i + r_j (history kept while in range).
   static double bondRangeFactor() { return 1.02; }
 
-  NormalModel(LAMMPS *lmp, IContactHistorySetup *hsetup, class ContactModelBase *) :
-    NormalModelBase(lmp, hsetup, NULL),
+  NormalModel(LAMMPS *lmp, IContactHistorySetup *hsetup, class ContactModelBase *cmb) :
+    NormalModelBase(lmp, hsetup, cmb),
     Yeff(NULL), Geff(NULL), betaeff(NULL), tangential_damping(true), fixT(NULL)
   {
     state_off = hsetup->add_history_value("sinter_state", "0");
     neck_off  = hsetup->add_history_value("sinter_neck", "0");
     uv_off    = hsetup->add_history_value("sinter_uv", "0");
     pair_off  = hsetup->add_history_value("sinter_pair", "0");
+    uprev_off = hsetup->add_history_value("sinter_u_prev", "0");
+    if (cmb) {                        // by name, for compute sinter/contacts
+      cmb->add_history_offset("sinter_state", state_off);
+      cmb->add_history_offset("sinter_neck", neck_off);
+      cmb->add_history_offset("sinter_uv", uv_off);
+    }
   }
 
   void registerSettings(Settings &settings)
@@ -107,7 +114,7 @@ public:
     } else {
       double *hist = sidata.contact_history;
       if (sidata.computeflag && sidata.shearupdate)
-        advance(hist, it, jt, reff, rmin, u, sidata.vn, E);
+        advance(hist, it, jt, reff, rmin, u, E);
       Fel = normalElasticForce(hist, it, jt, reff, u, hertz_a, E, kn);
       contact_a = hist[neck_off] > hertz_a ? hist[neck_off] : hertz_a;
       damped = hist[state_off] != SinterLaw::SINTERING;  // Eq. (6): the Maxwell dashpot is the dissipation
@@ -155,7 +162,7 @@ public:
     const double rmin = SinterLaw::min_radius(scdata.radi, scdata.radj);
     const double E = Yeff[it][jt];
     if (scdata.computeflag && scdata.shearupdate)
-      advance(hist, it, jt, reff, rmin, u, vn, E);
+      advance(hist, it, jt, reff, rmin, u, E);
     double kn;
     const double Fel = normalElasticForce(hist, it, jt, reff, u, 0.0, E, kn);
 
@@ -174,13 +181,17 @@ public:
 
 private:
   // State transitions and the time integration of the neck and the viscous overlap (one step).
-  inline void advance(double *hist, int it, int jt, double reff, double rmin, double u, double vn, double E)
+  inline void advance(double *hist, int it, int jt, double reff, double rmin, double u, double E)
   {
     using namespace SinterLaw;
     if (hist[pair_off] == 0.0) hist[pair_off] = it < jt ? 100 * it + jt : 100 * jt + it;   // new contact
     const SinterParams::PairRates &pr = table.rates(it, jt);
     int state = static_cast<int>(hist[state_off]);
-    if (state == BOND || (state == COMPACTION && !pr.sintering)) return;   // nothing evolves
+    if (state == BOND) return;                            // nothing evolves
+    if (state == COMPACTION && !pr.sintering) {           // neck it would start with, Eq. (12), for the dumps
+      hist[neck_off] = initial_neck(rmin, u);
+      return;
+    }
     const SinterParams::PairConstants &pc = table.pair(it, jt);
     const double dt = update->dt;
     const double a_floor = pc.neck_floor * rmin;
@@ -189,20 +200,23 @@ private:
       const double a0 = initial_neck(rmin, u);
       hist[neck_off] = a0 > a_floor ? a0 : a_floor;
       hist[uv_off] = 0.0;                                 // spring takes all the overlap at first
+      hist[uprev_off] = u;
       hist[state_off] = state = SINTERING;
     }
     if (state != SINTERING) return;
 
     const double K = hertz_prefactor(E, reff);
     if (pr.sintering) {
-      const double a = grow_neck(hist[neck_off], rmin, vn, dt, a_floor);       // Eq. (13)
+      const double a = grow_neck(hist[neck_off], rmin, u - hist[uprev_off], a_floor);  // Eq. (13)
       hist[neck_off] = a;
+      hist[uprev_off] = u;
       const double eta = a * a * a * a / pr.mobility;                          // Eq. (8)
       const double ue = maxwell_elastic_overlap(K, eta, dt, u, hist[uv_off]);  // Eq. (4)-(7)
       hist[uv_off] = u - ue;
       if (a < a_max) return;
     } else if (!fixT->cooling()) {
-      return;                         // below T_act while not cooling: dashpot frozen, spring elastic
+      hist[uprev_off] = u;            // below T_act while not cooling: dashpot frozen, spring elastic,
+      return;                         // neck fixed
     }
     // Switch to the bond (a >= a_max, Eq. 14, or cooling): keep the net normal force continuous;
     // the bond's rest overlap is where that force would vanish.
@@ -242,7 +256,7 @@ private:
 
   double **Yeff, **Geff, **betaeff;
   bool tangential_damping;
-  int state_off, neck_off, uv_off, pair_off;
+  int state_off, neck_off, uv_off, pair_off, uprev_off;
   SinterParams::Table table;
   LAMMPS_NS::FixSinterTemperature *fixT;
 };

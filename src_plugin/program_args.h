@@ -16,6 +16,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <vector>
 
 namespace LIGGGHTS_SINTER {
 
@@ -102,25 +103,33 @@ inline int parse_program(LAMMPS_NS::Error *error, const char *fix, int iarg, int
   return iarg;
 }
 
-// Restart state of a program-following fix: program time plus a fingerprint of the program.
+// Restart state of a program-following fix: program time, a fingerprint of the program, then
+// `nextra` values of the fix's own state (e.g. the press servo's integral term).
 const int PROGRAM_STATE_SIZE = 3;
 
 inline void write_program_state(FILE *fp, int me, const SinterLaw::ProgramClock &clock,
-                                const SinterLaw::PiecewiseLinearProgram &program)
+                                const SinterLaw::PiecewiseLinearProgram &program,
+                                const double *extra = NULL, int nextra = 0)
 {
-  const double list[PROGRAM_STATE_SIZE] = {clock.t, static_cast<double>(program.n_segments()), program.end_time()};
+  std::vector<double> list;
+  list.push_back(clock.t);
+  list.push_back(static_cast<double>(program.n_segments()));
+  list.push_back(program.end_time());
+  for (int k = 0; k < nextra; ++k) list.push_back(extra[k]);
   if (me == 0) {
-    const int size = sizeof(list);
+    const int size = static_cast<int>(list.size() * sizeof(double));
     fwrite(&size, sizeof(int), 1, fp);
-    fwrite(list, sizeof(double), PROGRAM_STATE_SIZE, fp);
+    fwrite(&list[0], sizeof(double), list.size(), fp);
   }
 }
 
 inline void read_program_state(LAMMPS_NS::Error *error, const char *fix, const char *buf,
-                               SinterLaw::ProgramClock &clock, const SinterLaw::PiecewiseLinearProgram &program)
+                               SinterLaw::ProgramClock &clock, const SinterLaw::PiecewiseLinearProgram &program,
+                               double *extra = NULL, int nextra = 0)
 {
   const double *list = reinterpret_cast<const double *>(buf);
   clock.t = list[0];
+  for (int k = 0; k < nextra; ++k) extra[k] = list[PROGRAM_STATE_SIZE + k];
   if (static_cast<int>(list[1]) != program.n_segments() || list[2] != program.end_time())
     error->warning(FLERR, (std::string(fix) + ": the program differs from the one in the restart file; "
                            "continuing the new program at the saved program time").c_str());

@@ -70,11 +70,14 @@ inline double initial_neck(double rmin, double u0) { return u0 > 0.0 ? std::sqrt
 // Eq. (14) neck radius at which sintering of the contact ends
 inline double max_neck(double rmin, double psi) { return rmin * std::sin(0.5 * psi); }
 
-// Eq. (13) integrated exactly over one step for a given normal velocity:
-// d(a^2)/dt = -2 r_min v_rn  =>  a^2 += -2 r_min v_rn dt. Never below a_floor.
-inline double grow_neck(double a, double rmin, double vrn, double dt, double a_floor)
+// Eq. (13) integrated exactly over one step: with v_rn = -du/dt, d(a^2)/dt = -2 r_min v_rn
+// = 2 r_min du/dt, so a^2 += 2 r_min (u - u_prev) for the change of the overlap u over the step.
+// Taken from the overlap, not from the particle velocities, so that an affine approach (a box
+// deformed with remapped coordinates, as fix sinter/press does) grows the neck too (A14).
+// Never below a_floor.
+inline double grow_neck(double a, double rmin, double du, double a_floor)
 {
-  const double a2 = a * a - 2.0 * rmin * vrn * dt;
+  const double a2 = a * a + 2.0 * rmin * du;
   return a2 > a_floor * a_floor ? std::sqrt(a2) : a_floor;
 }
 

@@ -186,3 +186,79 @@ timestep 1e-10
     np.testing.assert_allclose(resumed["press[6]"], reference["press[6]"], rtol=1e-12)
     np.testing.assert_allclose(resumed["press[1]"], reference["press[1]"], rtol=1e-9)
     assert resumed["press[1]"].iloc[-1] == pytest.approx(30e6)
+
+
+def test_press_stops_when_a_particle_touches_two_images(tmp_path):
+    """A 4 um particle between two periodic images of a 1.5 um one (box 10 um): one clear ERROR."""
+    script = f"""atom_style granular
+atom_modify map array
+boundary p p p
+newton off
+communicate single vel yes
+units si
+region box block -5e-6 5e-6 -5e-6 5e-6 -5e-6 5e-6 units box volume_limit 1e-20
+create_box 3 box
+neighbor 5e-7 bin
+neigh_modify delay 0 every 1 check no
+{materials()}pair_style gran model sinter tangential history
+pair_coeff * *
+create_atoms 1 single 0 0 -2.4e-6 units box
+create_atoms 2 single 0 0 2.5e-6 units box
+set atom 1 diameter 8e-6 density 5910
+set atom 2 diameter 3e-6 density 3970
+fix temp all sinter/temperature start 293.15 hold 1
+fix integr all nve/sphere
+fix press all sinter/press start 0 hold 1e-6 ramp 1e6 time 1e-6 rate_max 1e3 pressure_scale 1e6
+timestep 1e-11
+run 20
+"""
+    run = run_liggghts(script, tmp_path, expect_fail=True)
+    errors = run.error_lines()
+    assert len(errors) == 1, run.tail()
+    assert "particle 1 touches two periodic images of particle 2" in errors[0] or \
+           "particle 2 touches two periodic images of particle 1" in errors[0], errors[0]
+    assert "larger specimen" in errors[0]
+
+
+def test_press_die_open_and_free(tmp_path, dense_specimen):
+    """Loaded in the open die, the lateral lengths stay (compressive lateral stress); with
+    `fix_modify press lateral free` while unloading, all three stresses go to zero."""
+    dt = 5e-11
+    script = f"""atom_style granular
+atom_modify map array
+boundary p p p
+newton off
+communicate single vel yes
+units si
+read_data {dense_specimen / 'dense.data'}
+neighbor 5e-7 bin
+neigh_modify delay 0
+{materials()}pair_style gran model sinter tangential history
+pair_coeff * *
+fix temp all sinter/temperature start 293.15 hold 1
+fix integr all nve/sphere
+fix press all sinter/press start 0 ramp 30e6 time 8e-6 hold 2e-6 ramp 0 time 4e-6 hold 4e-6 &
+    rate_max 3e4 gain 0.1 pressure_scale 30e6
+timestep {dt}
+variable szz equal f_press[2]
+variable sxx equal f_press[8]
+variable syy equal f_press[9]
+variable Lx equal f_press[10]
+variable Ly equal f_press[11]
+thermo_style custom step v_szz v_sxx v_syy v_Lx v_Ly
+thermo_modify format float %.12g lost error
+thermo 200
+run {int(round(10e-6 / dt))}
+fix_modify press lateral free
+run {int(round(8e-6 / dt))}
+"""
+    run = run_liggghts(script, tmp_path, timeout=300)
+    loaded, unloaded = run.thermo[-2], run.thermo[-1]
+    x0 = loaded["Lx"].iloc[0]
+    assert (loaded["sxx"].iloc[-1] > 0.1 * 30e6) and (loaded["syy"].iloc[-1] > 0.1 * 30e6)
+    np.testing.assert_allclose(loaded["Lx"], x0, rtol=1e-12)             # compressive: die holds
+    np.testing.assert_allclose(loaded["Ly"], x0, rtol=1e-12)
+    end = unloaded.iloc[-20:]
+    for col in ("szz", "sxx", "syy"):
+        assert np.abs(end[col]).max() < 0.01 * 30e6, (col, end[col].abs().max())
+    assert unloaded["Lx"].iloc[-1] > x0                                  # ejected: springs back laterally

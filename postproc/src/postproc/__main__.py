@@ -22,13 +22,26 @@ def _generate_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--ncell", type=int, default=3, help="sub-cells per edge for the uniformity check")
     p.add_argument("--contact-gap", type=float, default=0.01,
                    help="contacts for the fabric: gap < this x (ri + rj) (0: overlapping pairs only)")
+    p.add_argument("--phases", default="1,2", metavar="TYPES",
+                   help="phases to include, by type: 1 NiAl, 2 Al2O3 (default 1,2 = the composite; "
+                        "1 or 2 = a pure powder with that phase's Table 1 statistics and count)")
     p.add_argument("--size-file", action="append", default=[], metavar="TYPE=PATH",
                    help="measured diameters [um] for a phase (1 NiAl, 2 Al2O3) instead of Table 1")
 
 
 def _generate(args) -> int:
     from . import specimen
-    phases = [dict(p) for p in specimen.TABLE1_PHASES]
+    try:
+        wanted = [int(t) for t in args.phases.split(",")]
+    except ValueError:
+        wanted = []
+    known = [p["type"] for p in specimen.TABLE1_PHASES]
+    if not wanted or any(t not in known for t in wanted) or len(set(wanted)) != len(wanted):
+        print(f"ERROR: --phases {args.phases}: give distinct types from {known}, comma-separated", file=sys.stderr)
+        return 2
+    phases = [dict(p) for p in specimen.TABLE1_PHASES if p["type"] in wanted]
+    if len(phases) == 1:
+        phases[0]["volume_fraction"] = 1.0     # a pure powder
     for item in args.size_file:
         t, _, path = item.partition("=")
         phase = next(p for p in phases if p["type"] == int(t))
@@ -97,8 +110,187 @@ def _sizes(args) -> int:
     return 0
 
 
+# --- cycle runs: report, fig, compare, vtk ------------------------------------------------------
+
+def _fail(exc) -> int:
+    print(f"ERROR: {exc}", file=sys.stderr)
+    return 2
+
+
+def _floats(text: str) -> list[float]:
+    try:
+        return [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from None
+
+
+def _ints(text: str) -> list[int]:
+    try:
+        return [int(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated integers, got {text!r}") from None
+
+
+def _run_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--label", help="name of the run in legends (default: the folder name)")
+    p.add_argument("--every", type=int, default=1, help="use every k-th dump snapshot (default 1)")
+    p.add_argument("--progress", action="store_true", help="progress bars while reading the dumps")
+    p.add_argument("--neck-states", type=_ints, metavar="S,S",
+                   help="a/r_min statistics (Fig. 13, 14) over contacts in these states only, e.g. 1,2 "
+                        "(default: all contacts, whatever their state)")
+    p.add_argument("--neck-targets", type=_floats, metavar="R,R,R",
+                   help="rho_rel of the Fig. 14 moments (default 0.75,0.87,0.995; first snapshot reaching "
+                        "each, else the densest)")
+    p.add_argument("--vs-stages", type=_ints, metavar="S,S", default=[1, 2, 3],
+                   help="stages shown in Fig. 12, 13, 15 (default 1,2,3: loading and sintering; 1,2,3,4,5: all)")
+    p.add_argument("--specimen-step", type=int, help="snapshot of Fig. 3 (default the first)")
+    p.add_argument("--network-step", type=int, help="snapshot of Fig. 11 (default the last of the hold)")
+    p.add_argument("--measured", metavar="CSV", help="measured relative density for Fig. 8 (relative_density and "
+                   "time_min/time_s [process time] or temperature_C with --heating-rate)")
+    p.add_argument("--heating-rate", type=float, metavar="DEGC_PER_MIN",
+                   help="heating rate to place temperature_C measurements on the run's time axis")
+    p.add_argument("--measured-err", type=float, default=0.005, help="error bar when the CSV has no "
+                   "relative_density_err column (default 0.005)")
+    p.add_argument("--measured-label", default="measured", help="legend of the measured points")
+
+
+def _cycle_run(args, path, label=None):
+    from .report import CycleRun
+    return CycleRun(path, label or getattr(args, "label", None), every=args.every, progress=args.progress,
+                    neck_states=tuple(args.neck_states) if args.neck_states else None)
+
+
+def _figure_options(args, run) -> dict:
+    o = {"specimen_step": args.specimen_step, "network_step": args.network_step,
+         "neck_targets": args.neck_targets, "measured_label": args.measured_label,
+         "vs_stages": tuple(args.vs_stages) if args.vs_stages else None}
+    if args.measured:
+        o["measured"] = run.read_measured(args.measured, args.heating_rate, args.measured_err)
+    return o
+
+
+def _cycle_errors():
+    from .readers import ReadError
+    return (ReadError, ValueError, OSError)
+
+
+def _report_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("run", metavar="RUN", help="cycle run folder (log.lammps, particles.dump, contacts.dump)")
+    p.add_argument("--out", required=True, help="output folder (report.md, figures, CSVs)")
+    _run_options(p)
+
+
+def _report(args) -> int:
+    from .report import write_report
+    try:
+        run = _cycle_run(args, args.run)
+        md = write_report(run, args.out, **_figure_options(args, run))
+    except _cycle_errors() as exc:
+        return _fail(exc)
+    print(f"{md}: {len(run.series)} thermo rows, {len(run.table)} snapshots")
+    return 0
+
+
+def _fig_arguments(p: argparse.ArgumentParser) -> None:
+    from .report import SINGLE_FIGURES
+    p.add_argument("run", metavar="RUN", help="cycle run folder")
+    p.add_argument("figures", nargs="+", metavar="FIG", choices=list(SINGLE_FIGURES),
+                   help=f"figures to write: {', '.join(SINGLE_FIGURES)}")
+    p.add_argument("--out", required=True, help="output folder (NAME.png, NAME.csv)")
+    _run_options(p)
+
+
+def _fig(args) -> int:
+    from .report import write_single_figures
+    try:
+        run = _cycle_run(args, args.run)
+        written = write_single_figures(run, args.out, args.figures, **_figure_options(args, run))
+    except _cycle_errors() as exc:
+        return _fail(exc)
+    for csv, png, table in written.values():
+        print(f"{png}, {csv.name}: {len(table)} rows")
+    return 0
+
+
+def _compare_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("runs", nargs="+", metavar="RUN", help="cycle run folders")
+    p.add_argument("--labels", nargs="+", help="legend label of each run (default: folder names)")
+    p.add_argument("--out", required=True, help="output folder (fig09a_density, fig09b_rate, fig10_sintering)")
+    p.add_argument("--measured", action="append", default=[], metavar="[RUN_NO=]CSV",
+                   help="measured points for Fig. 10: the i-th option goes with the i-th run, or "
+                        "RUN_NO=CSV (1-based) names the run; repeatable")
+    p.add_argument("--heating-rate", type=float, action="append", default=[], metavar="DEGC_PER_MIN",
+                   help="heating rate of the measurements with temperature_C (one for all, or one per --measured)")
+    p.add_argument("--measured-err", type=float, default=0.005, help="error bar without relative_density_err (0.005)")
+    p.add_argument("--measured-label", default="measured", help="legend of the measured points")
+    p.add_argument("--rate-window", type=float, default=60.0, help="Savitzky-Golay window [s] of Fig. 9b (60)")
+    p.add_argument("--rate-dt", type=float, help="resampling step [s] of Fig. 9b (default the median thermo spacing)")
+    p.add_argument("--progress", action="store_true")
+
+
+def _compare(args) -> int:
+    from .report import CycleRun, write_compare
+    try:
+        if args.labels and len(args.labels) != len(args.runs):
+            raise ValueError(f"--labels: {len(args.labels)} label(s) for {len(args.runs)} run(s)")
+        labels = args.labels or [None] * len(args.runs)
+        runs = [CycleRun(path, label, progress=args.progress) for path, label in zip(args.runs, labels)]
+        if len(args.heating_rate) > 1 and len(args.heating_rate) != len(args.measured):
+            raise ValueError(f"--heating-rate: give one value or one per --measured ({len(args.measured)})")
+        measured = {}
+        for i, item in enumerate(args.measured):
+            no, sep, path = item.partition("=")
+            k = i
+            if sep and no.isdigit():
+                k = int(no) - 1
+            else:
+                path = item
+            if not 0 <= k < len(runs):
+                raise ValueError(f"--measured {item}: no run number {k + 1} (have {len(runs)})")
+            rate = (args.heating_rate[i] if len(args.heating_rate) > 1 else
+                    args.heating_rate[0] if args.heating_rate else None)
+            measured[runs[k].label] = runs[k].read_measured(path, rate, args.measured_err)
+        written = write_compare(runs, args.out, measured, args.measured_label, args.rate_window, args.rate_dt)
+    except _cycle_errors() as exc:
+        return _fail(exc)
+    for csv, png, table in written.values():
+        print(f"{png}, {csv.name}: {len(table)} rows")
+    return 0
+
+
+def _vtk_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("run", metavar="RUN", help="cycle run folder")
+    which = p.add_mutually_exclusive_group(required=True)
+    which.add_argument("--step", type=int, action="append", metavar="N", help="dump step (repeatable)")
+    which.add_argument("--last", action="store_true", help="the last complete snapshot")
+    which.add_argument("--all", action="store_true", help="every snapshot (a file series for ParaView)")
+    p.add_argument("--out", required=True, help="output folder (particles_STEP.vtk, contacts_STEP.vtk)")
+    p.add_argument("--progress", action="store_true")
+
+
+def _vtk(args) -> int:
+    from . import cycle
+    from .vtk_export import export_snapshot
+    try:
+        if args.last:
+            step, box, atoms, contacts = cycle.read_snapshot(args.run, None, args.progress)
+            snaps = {step: (box, atoms, contacts)}
+        else:
+            steps = cycle.snapshot_steps(args.run) if args.all else args.step
+            snaps = cycle.read_snapshots(args.run, steps, args.progress)
+        for step, (box, atoms, contacts) in snaps.items():
+            r = export_snapshot(args.out, step, box, atoms, contacts)
+            print(f"{r['particles']}: {r['n_particles']} particles; {r['contacts']}: {r['n_lines']} contacts "
+                  f"({r['n_periodic']} across the periodic boundary left out)")
+    except _cycle_errors() as exc:
+        return _fail(exc)
+    return 0
+
+
 SUBCOMMANDS = {"generate": (_generate_arguments, _generate), "pair": (_pair_arguments, _pair),
-               "sizes": (_sizes_arguments, _sizes)}
+               "sizes": (_sizes_arguments, _sizes), "report": (_report_arguments, _report),
+               "fig": (_fig_arguments, _fig), "compare": (_compare_arguments, _compare),
+               "vtk": (_vtk_arguments, _vtk)}
 
 
 def main(argv=None) -> int:

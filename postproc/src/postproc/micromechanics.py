@@ -148,7 +148,8 @@ def normalized_neck(contacts: pd.DataFrame, radii, atom_types=None, phase_names=
 
     Returns columns id1, id2, pair_type, state (if dumped), neck [m], r_min [m], neck_over_rmin.
     ``states``: keep only contacts in these states (e.g. (1, 2): sintering necks and bonds;
-    in this plugin a compaction contact, state 0, has neck 0). ``radii`` [m] by id."""
+    in this plugin a compaction contact, state 0, has the neck of Eq. 12 from its overlap,
+    a0 = sqrt(r_min u / 2), the neck it would start sintering with). ``radii`` [m] by id."""
     needs = ["neck"] + (["state"] if states is not None else [])
     c = _typed_contacts(contacts, atom_types, phase_names, needs)
     if states is not None:

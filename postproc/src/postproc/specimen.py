@@ -511,7 +511,8 @@ def generate(out_dir, phases=TABLE1_PHASES, scale: float = 1.0, seed: int = 1, p
     ok = True
     if compact:
         t1 = time.perf_counter()
-        rho = {p["type"]: p["density"] for p in phases}
+        rho = {p["type"]: p["density"] for p in TABLE1_PHASES}    # a pure powder has one of them
+        rho.update({p["type"]: p["density"] for p in phases})
         v = dict(dt=loose["dt"], gamma=loose["gamma"], vtol=loose["vtol"], rho1=rho[1], rho2=rho[2],
                  **(variables or {}))
         proc = run_generate(out, phi, nprocs, v)
