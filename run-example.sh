@@ -1,21 +1,41 @@
 #!/usr/bin/env bash
-# The main job: set-up and build if needed (scripts/setup.sh), then run the default example and
-# write its results and figures into an output folder (default out/two_particle).
-#   ./run-example.sh [OUTPUT_DIR]
-# Until the hot-press cycle exists, the default example is the smallest real one the plugin has:
-# two NiAl particles pressed together through heating, sintering at 1400 degC and cooling.
+# The main job: set-up and build if needed (scripts/setup.sh), then the default case end to end:
+# the Table 1 specimen (4952 particles, NiAl - 20 vol% Al2O3), the whole hot-press cycle at
+# 1400 degC / 30 min / 30 MPa (examples/hot_press/in.cycle) on NP MPI ranks, and its report.
+#   ./run-example.sh [OUTPUT_DIR]            (default out/hot_press; NP=2, SCALE=1, SEED=1)
+#   NP=2 SCALE=0.3 ./run-example.sh out/small   (a reduced specimen: faster, see README)
+# Extra cycle variables pass through CYCLE_VARS, e.g. CYCLE_VARS="-var Ts 1350".
 set -euo pipefail
 repo=$(cd "$(dirname "$0")" && pwd)
-out=$(realpath -m "${1:-$repo/out/two_particle}")
+out=$(realpath -m "${1:-$repo/out/hot_press}")
+np=${NP:-2}
+scale=${SCALE:-1}
+seed=${SEED:-1}
+py=${PYTHON:-python3}
 bash "$repo/scripts/setup.sh"
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 mkdir -p "$out"
-echo "== running examples/two_particle/in.sinter_pair -> $out"
-cd "$repo/examples/two_particle"
-if ! "$repo/build/bin/liggghts" -in in.sinter_pair -var out "$out" -log "$out/log.liggghts" -echo none > "$out/screen.txt" 2>&1; then
-  echo "ERROR: the example run failed; last lines of $out/log.liggghts:" >&2
-  tail -15 "$out/log.liggghts" >&2
+
+spec="$out/specimen"
+if [ ! -f "$spec/dense.data" ]; then
+  echo "== specimen (Table 1, scale $scale, seed $seed) -> $spec"
+  "$py" -m postproc generate --out "$spec" --scale "$scale" --seed "$seed" --mass-scale 1e10 --np "$np"
+fi
+
+echo "== hot-press cycle on $np rank(s) -> $out (progress: tail -f $out/log.lammps)"
+start=$(date +%s)
+cp "$repo/examples/hot_press/in.cycle" "$out/in.cycle"     # the run reads its own copy (provenance)
+# shellcheck disable=SC2086
+if ! mpirun -np "$np" "$repo/build/bin/liggghts" -in "$out/in.cycle" \
+     -var specimen "$spec/dense.data" -var out "$out" \
+     -var matfile "$repo/examples/materials/nial_al2o3.in" ${CYCLE_VARS:-} \
+     -log none -echo none > "$out/screen.txt" 2>&1; then
+  echo "ERROR: the cycle run failed; last lines of $out/screen.txt:" >&2
+  grep -m1 "^ERROR" "$out/screen.txt" >&2 || tail -15 "$out/screen.txt" >&2
   exit 1
 fi
-"${PYTHON:-python3}" -m postproc pair "$out"
-echo "== results in $out (log.liggghts, particles.dump, contacts.dump, pair_history.csv, pair_history.png)"
+echo "== cycle finished in $(( $(date +%s) - start )) s wall time"
+grep -E "^residual stress|^cycle finished" "$out/screen.txt" || true
+
+"$py" -m postproc report "$out" --out "$out/report"
+echo "== results in $out: log.lammps, particles.dump, contacts.dump, stage_*.restart; report in $out/report/report.md"

@@ -84,16 +84,21 @@ def run_liggghts(script: str, folder: Path, nprocs: int = 1, variables: dict | N
 
 # --- common input snippets --------------------------------------------------------------------
 
-def header(box: float = 1e-5, boundary: str = "f f f", skin: float = 5e-7, ntypes: int = 3) -> str:
-    # processors * 1 1: with 2 ranks the domain splits at x = 0
-    return f"""processors * 1 1
-atom_style granular
+def preamble(boundary: str = "p p p") -> str:
+    """The settings every input of this plugin needs (README: Running your own scripts)."""
+    return f"""atom_style granular
 atom_modify map array
 boundary {boundary}
 newton off
 communicate single vel yes
 units si
-region box block -{box} {box} -{box} {box} -{box} {box} units box
+"""
+
+
+def header(box: float = 1e-5, boundary: str = "f f f", skin: float = 5e-7, ntypes: int = 3) -> str:
+    # processors * 1 1: with 2 ranks the domain splits at x = 0
+    return f"""processors * 1 1
+{preamble(boundary)}region box block -{box} {box} -{box} {box} -{box} {box} units box
 create_box {ntypes} box
 neighbor {skin} bin
 neigh_modify delay 0

@@ -5,7 +5,7 @@ import math
 
 import pytest
 
-from harness import materials, run_liggghts
+from harness import materials, preamble, run_liggghts
 
 E = {1: 183e9, 2: 404e9}
 NU = {1: 0.34, 2: 0.232}
@@ -31,13 +31,7 @@ def script() -> str:
                    for i, (t, r, _) in PARTICLES.items())
     cols = " ".join(f"c_census[{ROWS[p]}][{c + 1}]" for p in ("11", "12", "22") for c in range(6))
     return f"""processors * 1 1
-atom_style granular
-atom_modify map array
-boundary p p p
-newton off
-communicate single vel yes
-units si
-region box block -1e-5 1e-5 -1e-5 1e-5 -1e-5 1e-5 units box volume_limit 1e-20
+{preamble()}region box block -1e-5 1e-5 -1e-5 1e-5 -1e-5 1e-5 units box volume_limit 1e-20
 create_box 3 box
 neighbor 5e-7 bin
 neigh_modify delay 0

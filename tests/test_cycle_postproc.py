@@ -361,7 +361,9 @@ def test_residual_stress_table(run):
     _, _, atoms, _ = cycle.read_snapshot(run)
     t = cf.residual_stress_table(atoms, step=5000, stage=5).set_index("phase")
     assert t.xx_MPa["NiAl"] == pytest.approx(-10) and t.xx_MPa["Al2O3"] == pytest.approx(20)
-    assert t.xx_MPa["all"] == pytest.approx((5 * -10 + 3 * 20) / 8)
+    v = atoms.radius.to_numpy() ** 3                     # volume weights (the 4/3 pi cancels)
+    sxx = np.where(atoms.type.to_numpy() == 1, -10.0, 20.0)
+    assert t.xx_MPa["all"] == pytest.approx((sxx * v).sum() / v.sum())   # volume average
     assert t.yy_MPa["all"] == pytest.approx(2) and t.hydrostatic_MPa["NiAl"] == pytest.approx(-8 / 3)
 
 

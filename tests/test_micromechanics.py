@@ -114,7 +114,13 @@ def test_residual_stress_by_phase():
                       [1e9, 1e9, 1e9, 1e9, 1e9, 1e9]])   # wall: ignored
     atoms = pd.DataFrame(sigma * vol[:, None], columns=[f"c_s[{i}]" for i in range(1, 7)])
     atoms["type"], atoms["radius"], atoms["id"] = [1, 1, 2, 3], r, [1, 2, 3, 4]
-    s = mm.residual_stress_by_phase(atoms)             # c_s[1..6] found by itself
+    v = mm.residual_stress_by_phase(atoms)             # c_s[1..6] found by itself; volume average
+    assert v.loc["NiAl", "xx"] == pytest.approx((100e6 * vol[0] + 200e6 * vol[1]) / (vol[0] + vol[1]))
+    assert v.loc["all", "xx"] == pytest.approx((100e6 * vol[0] + 200e6 * vol[1] - 300e6 * vol[2]) / vol[:3].sum())
+    assert v.loc["Al2O3", "hydrostatic"] == pytest.approx(-300e6)
+    with pytest.raises(ValueError, match="weighting"):
+        mm.residual_stress_by_phase(atoms, weighting="mass")
+    s = mm.residual_stress_by_phase(atoms, weighting="particle")
     assert s.loc["NiAl", "xx"] == pytest.approx(150e6)
     assert s.loc["NiAl", "yy"] == pytest.approx(15e6)
     assert s.loc["NiAl", "xy"] == pytest.approx(5e6)

@@ -6,20 +6,14 @@ import math
 
 import pytest
 
-from harness import materials, run_liggghts
+from harness import materials, preamble, run_liggghts
 
 R = 2e-6
 Z0 = 1.99e-6            # centres at -Z0, +Z0: overlap u0 = 2 (R - Z0)
 
 
 def test_neck_grows_with_affine_approach(tmp_path):
-    script = f"""atom_style granular
-atom_modify map array
-boundary p p p
-newton off
-communicate single vel yes
-units si
-region box block -6e-6 6e-6 -6e-6 6e-6 -6e-6 6e-6 units box volume_limit 1e-20
+    script = f"""{preamble()}region box block -6e-6 6e-6 -6e-6 6e-6 -6e-6 6e-6 units box volume_limit 1e-20
 create_box 3 box
 neighbor 5e-7 bin
 neigh_modify delay 0

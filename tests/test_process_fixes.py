@@ -5,7 +5,7 @@ import re
 import numpy as np
 import pytest
 
-from harness import materials, run_liggghts
+from harness import materials, preamble, run_liggghts
 
 RHO_NIAL, RHO_AL2O3 = 5910.0, 3970.0
 ALPHA_NIAL, ALPHA_AL2O3 = 11.5e-6, 7.4e-6
@@ -15,13 +15,7 @@ R = 1.9e-6        # particle radius at 20 degC [m]: spheres do not touch
 
 def lattice_script(T_kelvin: float) -> str:
     """5x5x5 simple cubic lattice, atoms 1-100 NiAl, 101-125 Al2O3: exactly 80/20 by volume."""
-    return f"""atom_style granular
-atom_modify map array
-boundary p p p
-newton off
-communicate single vel yes
-units si
-lattice sc {A} origin 0.5 0.5 0.5
+    return f"""{preamble()}lattice sc {A} origin 0.5 0.5 0.5
 region box block 0 {5 * A} 0 {5 * A} 0 {5 * A} units box volume_limit 1e-20
 create_box 3 box
 create_atoms 1 box
@@ -78,6 +72,18 @@ def dense_specimen(tmp_path_factory):
     return out
 
 
+def specimen_setup(folder) -> str:
+    """The generated specimen at room temperature with the sintering law, integrated in time."""
+    return f"""{preamble()}read_data {folder / 'dense.data'}
+neighbor 5e-7 bin
+neigh_modify delay 0
+{materials()}pair_style gran model sinter tangential history
+pair_coeff * *
+fix temp all sinter/temperature start 293.15 hold 1
+fix integr all nve/sphere
+"""
+
+
 PRESS_PROGRAM = "start 0 ramp 30e6 time 10e-6 hold 4e-6 ramp 45e6 time 2e-6 hold 2e-6 ramp 0 time 2e-6 hold 1e-6"
 BREAKS = [0, 10e-6, 14e-6, 16e-6, 18e-6, 20e-6, 21e-6]      # breakpoint times of PRESS_PROGRAM [s]
 
@@ -85,20 +91,7 @@ BREAKS = [0, 10e-6, 14e-6, 16e-6, 18e-6, 20e-6, 21e-6]      # breakpoint times o
 @pytest.mark.parametrize("nprocs", [1, pytest.param(2, marks=pytest.mark.mpi)])
 def test_press_follows_program_and_holds(tmp_path, dense_specimen, nprocs):
     dt = 5e-11
-    script = f"""atom_style granular
-atom_modify map array
-boundary p p p
-newton off
-communicate single vel yes
-units si
-read_data {dense_specimen / 'dense.data'}
-neighbor 5e-7 bin
-neigh_modify delay 0
-{materials()}pair_style gran model sinter tangential history
-pair_coeff * *
-fix temp all sinter/temperature start 293.15 hold 1
-fix integr all nve/sphere
-fix press all sinter/press {PRESS_PROGRAM} rate_max 3e4 gain 0.1
+    script = f"""{specimen_setup(dense_specimen)}fix press all sinter/press {PRESS_PROGRAM} rate_max 3e4 gain 0.1
 timestep {dt}
 thermo_style custom step time f_press[1] f_press[2] f_press[3] f_press[5] atoms
 thermo_modify format float %.12g lost error
@@ -190,13 +183,7 @@ timestep 1e-10
 
 def test_press_stops_when_a_particle_touches_two_images(tmp_path):
     """A 4 um particle between two periodic images of a 1.5 um one (box 10 um): one clear ERROR."""
-    script = f"""atom_style granular
-atom_modify map array
-boundary p p p
-newton off
-communicate single vel yes
-units si
-region box block -5e-6 5e-6 -5e-6 5e-6 -5e-6 5e-6 units box volume_limit 1e-20
+    script = f"""{preamble()}region box block -5e-6 5e-6 -5e-6 5e-6 -5e-6 5e-6 units box volume_limit 1e-20
 create_box 3 box
 neighbor 5e-7 bin
 neigh_modify delay 0 every 1 check no
@@ -224,20 +211,7 @@ def test_press_die_open_and_free(tmp_path, dense_specimen):
     """Loaded in the open die, the lateral lengths stay (compressive lateral stress); with
     `fix_modify press lateral free` while unloading, all three stresses go to zero."""
     dt = 5e-11
-    script = f"""atom_style granular
-atom_modify map array
-boundary p p p
-newton off
-communicate single vel yes
-units si
-read_data {dense_specimen / 'dense.data'}
-neighbor 5e-7 bin
-neigh_modify delay 0
-{materials()}pair_style gran model sinter tangential history
-pair_coeff * *
-fix temp all sinter/temperature start 293.15 hold 1
-fix integr all nve/sphere
-fix press all sinter/press start 0 ramp 30e6 time 8e-6 hold 2e-6 ramp 0 time 4e-6 hold 4e-6 &
+    script = f"""{specimen_setup(dense_specimen)}fix press all sinter/press start 0 ramp 30e6 time 8e-6 hold 2e-6 ramp 0 time 4e-6 hold 4e-6 &
     rate_max 3e4 gain 0.1 pressure_scale 30e6
 timestep {dt}
 variable szz equal f_press[2]

@@ -200,6 +200,12 @@ def _fig_arguments(p: argparse.ArgumentParser) -> None:
     _run_options(p)
 
 
+def _print_written(written: dict) -> int:
+    for csv, png, table in written.values():
+        print(f"{png}, {csv.name}: {len(table)} rows")
+    return 0
+
+
 def _fig(args) -> int:
     from .report import write_single_figures
     try:
@@ -207,9 +213,7 @@ def _fig(args) -> int:
         written = write_single_figures(run, args.out, args.figures, **_figure_options(args, run))
     except _cycle_errors() as exc:
         return _fail(exc)
-    for csv, png, table in written.values():
-        print(f"{png}, {csv.name}: {len(table)} rows")
-    return 0
+    return _print_written(written)
 
 
 def _compare_arguments(p: argparse.ArgumentParser) -> None:
@@ -253,9 +257,7 @@ def _compare(args) -> int:
         written = write_compare(runs, args.out, measured, args.measured_label, args.rate_window, args.rate_dt)
     except _cycle_errors() as exc:
         return _fail(exc)
-    for csv, png, table in written.values():
-        print(f"{png}, {csv.name}: {len(table)} rows")
-    return 0
+    return _print_written(written)
 
 
 def _vtk_arguments(p: argparse.ArgumentParser) -> None:

@@ -544,8 +544,8 @@ def plot_neck_histograms(table: pd.DataFrame, path_png) -> None:
 # --- residual stresses -----------------------------------------------------------------------------
 
 def residual_stress_table(atoms: pd.DataFrame, phase_names=mm.PHASE_NAMES, step=None, stage=None) -> pd.DataFrame:
-    """Mean stress per phase and all (:func:`postproc.micromechanics.residual_stress_by_phase`,
-    per particle volume, tension positive) in MPa: columns phase, xx_MPa .. yz_MPa,
+    """Volume-averaged stress per phase and all (:func:`postproc.micromechanics.residual_stress_by_phase`:
+    sum of stress x volume over sum of volumes, tension positive) in MPa: columns phase, xx_MPa .. yz_MPa,
     hydrostatic_MPa, count, step, stage."""
     s = mm.residual_stress_by_phase(atoms, phase_names)
     out = pd.DataFrame({"phase": s.index})

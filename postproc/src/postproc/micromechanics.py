@@ -219,8 +219,9 @@ def _stress_columns(atoms: pd.DataFrame, columns) -> list[str]:
 
 
 def residual_stress_by_phase(atoms: pd.DataFrame, phase_names=PHASE_NAMES, columns=None,
-                             per_volume: bool = True, radius_column: str = "radius") -> pd.DataFrame:
-    """Mean per-particle stress of each phase and of all phase particles (residual stresses).
+                             per_volume: bool = True, radius_column: str = "radius",
+                             weighting: str = "volume") -> pd.DataFrame:
+    """Average stress of each phase and of all phase particles (residual stresses).
 
     ``atoms``: a frame of ``dump custom`` with ``type``, the 6 components of
     ``compute stress/atom`` in its order xx yy zz xy xz yz (``columns``; default ``sxx .. syz``,
@@ -229,23 +230,35 @@ def residual_stress_by_phase(atoms: pd.DataFrame, phase_names=PHASE_NAMES, colum
 
     LIGGGHTS ``compute stress/atom`` (doc/compute_stress_atom.txt) gives stress * volume
     [Pa m^3] and is the *negative* of the per-atom pressure tensor. With ``per_volume`` (default)
-    each particle's value is divided by its volume 4/3 pi r^3, giving Pa; the result is the
-    arithmetic mean over the particles of the phase. Sign convention (that of the compute, kept
-    here): tension positive, compression negative; ``hydrostatic`` = (xx + yy + zz) / 3 = -p.
+    the result is in Pa: ``weighting="volume"`` (default) gives the phase average
+    sum(S_i) / sum(V_i) with V_i = 4/3 pi r_i^3 (the volume average of the stress over the phase,
+    so that the phases of a free specimen balance: sum_p V_p sigma_p = 0);
+    ``weighting="particle"`` the arithmetic mean of the particles' S_i / V_i. Without
+    ``per_volume``: the mean of S_i [Pa m^3]. Sign convention (that of the compute, kept here):
+    tension positive, compression negative; ``hydrostatic`` = (xx + yy + zz) / 3 = -p.
 
     Returns a DataFrame indexed by phase name and "all": columns xx, yy, zz, xy, xz, yz,
     hydrostatic (Pa, or Pa m^3 without ``per_volume``) and count (particles)."""
+    if weighting not in ("volume", "particle"):
+        raise ValueError(f"weighting must be 'volume' or 'particle', got {weighting!r}")
     cols = _stress_columns(atoms, columns)
     require_columns(atoms, ["type", *cols, *([radius_column] if per_volume else [])], "atoms")
-    s = atoms[cols].to_numpy(dtype=float)
-    if per_volume:
-        s = s / (4.0 / 3.0 * np.pi * atoms[radius_column].to_numpy(dtype=float) ** 3)[:, None]
-    df = pd.DataFrame(s, columns=list(STRESS_COMPONENTS))
-    df["hydrostatic"] = df[["xx", "yy", "zz"]].mean(axis=1)
+    S = atoms[cols].to_numpy(dtype=float)
+    vol = 4.0 / 3.0 * np.pi * atoms[radius_column].to_numpy(dtype=float) ** 3 if per_volume else None
     t = atoms.type.to_numpy()
     groups = {name: t == k for k, name in phase_names.items()}
     groups["all"] = np.isin(t, list(phase_names))
-    out = pd.DataFrame({name: df[m].mean() for name, m in groups.items()}).T
+    rows = {}
+    for name, m in groups.items():
+        if not per_volume:
+            avg = S[m].mean(axis=0)
+        elif weighting == "volume":
+            avg = S[m].sum(axis=0) / vol[m].sum() if m.any() else np.full(6, np.nan)
+        else:
+            avg = (S[m] / vol[m, None]).mean(axis=0)
+        rows[name] = dict(zip(STRESS_COMPONENTS, avg))
+    out = pd.DataFrame(rows).T[list(STRESS_COMPONENTS)]
+    out["hydrostatic"] = out[["xx", "yy", "zz"]].mean(axis=1)
     out["count"] = [int(m.sum()) for m in groups.values()]
     unit = "Pa" if per_volume else "Pa m^3"
     out.attrs["units"] = {c: unit for c in (*STRESS_COMPONENTS, "hydrostatic")}
