@@ -144,3 +144,34 @@ def test_halving_the_time_scale(cycle, specimen, tmp_path):
     a, b = thermo(out).rho_rel.iloc[-1], thermo(half).rho_rel.iloc[-1]
     print(f"final rho_rel: time_scale 1000 {a:.5f}, 500 {b:.5f}, difference {abs(a - b):.5f}")
     assert abs(a - b) < 0.005
+
+
+def test_report_figures_and_vtk_on_the_real_cycle(cycle, tmp_path):
+    """Issue 6 on real output: every single-run figure and the report from the reduced cycle, the
+    CSVs equal to the DataFrames they come from, and a VTK snapshot."""
+    from postproc import cycle as cyc
+    from postproc.__main__ import main as cli
+    from postproc.report import SINGLE_FIGURES
+    out, _ = cycle
+    rep = tmp_path / "report"
+    assert cli(["report", str(out), "--out", str(rep)]) == 0
+    for fname, _ in SINGLE_FIGURES.values():
+        png = rep / f"{fname}.png"
+        assert png.stat().st_size > 5000 and png.read_bytes()[:4] == b"\x89PNG", fname
+        assert len(pd.read_csv(rep / f"{fname}.csv")) > 0, fname
+    table = cyc.micromechanics_table(out)
+    f12 = pd.read_csv(rep / "fig12b_coordination.csv")
+    np.testing.assert_allclose(f12.coord_all, table.coord_all[table.stage <= 3])
+    series = cyc.thermo_series(cyc.read_cycle_thermo(out))
+    np.testing.assert_allclose(pd.read_csv(rep / "fig08_density.csv").rho_rel, series.rho_rel)
+    key = (rep / "report.md").read_text()
+    assert "ρ_rel after loading" in key and "Residual stress per phase" in key
+    # thermo contact census (compute sinter/contacts) against the contact dump at the last snapshot
+    step, _, atoms, contacts = cyc.read_snapshot(out)
+    row = series.set_index("step").loc[step]
+    from postproc import micromechanics as mm
+    counts = mm.contact_counts(contacts, atoms.set_index("id").type)
+    assert counts["NiAl-NiAl"] == row.n_11 and counts["NiAl-Al2O3"] == row.n_12 and counts["Al2O3-Al2O3"] == row.n_22
+    assert cli(["vtk", str(out), "--last", "--out", str(tmp_path / "vtk")]) == 0
+    assert any(p.suffix == ".vtk" and p.stat().st_size > 1000 for p in (tmp_path / "vtk").iterdir())
+

@@ -35,3 +35,20 @@ def test_pair_command_bad_input(tmp_path):
                          text=True, timeout=60)
     assert res.returncode == 2
     assert res.stderr.startswith("ERROR:") and "missing" in res.stderr
+
+
+@pytest.mark.slow
+def test_run_example_script_on_a_small_specimen(tmp_path):
+    """The README's main command end to end (set-up check, specimen, cycle on 1 rank, report),
+    on a reduced specimen and a short, cool schedule so that it takes about a minute."""
+    env = {**mpi_env(), "NP": "1", "SCALE": "0.1", "SEED": "4", "PYTHON": sys.executable,
+           "LIGGGHTS_SINTER_SKIP_PIP": "1",
+           "CYCLE_VARS": "-var Ts 800 -var ts 2 -var heat 50 -var cool 50"}
+    res = subprocess.run(["bash", str(REPO / "run-example.sh"), str(tmp_path / "out")], env=env, capture_output=True,
+                         text=True, timeout=900)
+    assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-2000:]
+    out = tmp_path / "out"
+    assert "cycle finished" in res.stdout and "residual stress" in res.stdout
+    for name in ("log.lammps", "particles.dump", "contacts.dump", "stage_5.restart", "in.cycle",
+                 "report/report.md", "report/fig08_density.png", "report/fig14_neck_histograms.csv"):
+        assert (out / name).stat().st_size > 0, name

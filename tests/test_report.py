@@ -13,9 +13,6 @@ from postproc.report import SINGLE_FIGURES, CycleRun, key_numbers
 from test_cycle_postproc import (DT, KE_MAX, LOADED, SINTERED, write_contacts, write_cycle_run, T_of)
 
 MEASURED = "/work/shared/data/measured/alumina_5Cpm.csv"   # pressureless alumina: test input only
-SAMPLE = Path("/work/runs/sample_cycle")
-
-
 def _png_ok(path):
     return path.is_file() and path.stat().st_size > 5000 and path.read_bytes()[:4] == b"\x89PNG"
 
@@ -142,16 +139,3 @@ def test_cli_errors(run, tmp_path, capsys):
     (bad / "log.lammps").write_text((bad / "log.lammps").read_text().replace("v_rho_rel", "v_rho"))
     assert cli(["report", str(bad), "--out", str(tmp_path / "f")]) == 2
     assert "missing thermo column(s) rho_rel" in capsys.readouterr().err
-
-
-@pytest.mark.skipif(not (SAMPLE / "log.lammps").is_file(), reason="no sample cycle run at /work/runs/sample_cycle")
-def test_report_on_sample_cycle(tmp_path):
-    assert cli(["report", str(SAMPLE), "--out", str(tmp_path)]) == 0
-    for fname, _ in SINGLE_FIGURES.values():
-        assert _png_ok(tmp_path / f"{fname}.png"), fname
-    t = cycle.micromechanics_table(SAMPLE)
-    f12 = pd.read_csv(tmp_path / "fig12b_coordination.csv")
-    assert np.allclose(f12.coord_all, t.coord_all[t.stage <= 3])
-    th = cycle.thermo_series(cycle.read_cycle_thermo(SAMPLE))
-    f8 = pd.read_csv(tmp_path / "fig08_density.csv")
-    assert np.allclose(f8.rho_rel, th.rho_rel)

@@ -28,6 +28,7 @@ from .figures import write_figure
 __all__ = ["CycleRun", "SINGLE_FIGURES", "write_single_figures", "key_numbers", "write_report",
            "write_compare", "DENSIFICATION_THRESHOLD", "NECK_TARGETS"]
 
+CONTACT_RISE = 0.10     # relative rise of a pair type's contact count (activation per pair)
 DENSIFICATION_THRESHOLD = 0.002
 NECK_TARGETS = (0.75, 0.87, 0.995)
 
@@ -253,6 +254,15 @@ def key_numbers(run: CycleRun) -> dict:
             k["first_densification_T_C"], k["first_densification_time_min"] = _f(r.T_C), _f(r.time_min)
             k["first_densification_step"] = int(r.step)
     k["ke_el_max_by_stage"] = {int(s): _f(g.ke_el.max()) for s, g in run.thermo.groupby("stage")}
+    k["ke_el_end_by_stage"] = {int(s): _f(g.ke_el.iloc[-1]) for s, g in run.thermo.groupby("stage")}
+    # per pair type: temperature at which its contacts first outnumber those after loading by
+    # CONTACT_RISE (thermo columns n_11, n_12, n_22), in heating or hold
+    if load_step is not None:
+        hot = th[(th.step > load_step) & th.stage.isin(list(cycle.SINTERING_STAGES))]
+        for col in [c for c in th.columns if c.startswith("n_")]:
+            n0 = float(load[col])
+            rise = hot[hot[col] > (1 + CONTACT_RISE) * n0] if n0 > 0 else hot.iloc[0:0]
+            k[f"contacts_rise_T_C_{col[2:]}"] = _f(rise.T_C.iloc[0]) if len(rise) else None
     k.update({f"wall_{a}": b for a, b in cycle.wall_time(run.path).items()})
     return k
 
@@ -292,9 +302,17 @@ def _markdown(run: CycleRun, k: dict, figs: dict, stress: pd.DataFrame | None) -
           f"loading with ρ_rel > ρ_rel(end of loading) + {DENSIFICATION_THRESHOLD}. Coordination numbers: Eq. (17)–(18). "
           "Mixed share: NiAl–Al2O3 contacts / all phase contacts. Contact growth: contacts at the end of sintering / "
           "after loading.", ""]
-    L += ["### Maximum kinetic / elastic energy ratio per stage", "", "| stage | max ke_el |", "|---|---|"]
+    rises = {c[len("contacts_rise_T_C_"):]: v for c, v in k.items() if c.startswith("contacts_rise_T_C_")}
+    if rises:
+        L += [f"### Temperature at which the contacts of a pair type start to multiply (> +{CONTACT_RISE:.0%} "
+              "over after loading)", "", "| pair (types) | T |", "|---|---|"]
+        L += [f"| {pair} | {_num(v, '{:.0f} °C')} |" for pair, v in rises.items()]
+        L.append("")
+    L += ["### Kinetic / elastic energy ratio per stage (quasi-static when small)", "",
+          "| stage | max ke_el | at the end |", "|---|---|---|"]
     for s, v in k["ke_el_max_by_stage"].items():
-        L.append(f"| {s} {cycle.STAGE_NAMES.get(s, '')} | {_num(v, '{:.3g}')} |")
+        L.append(f"| {s} {cycle.STAGE_NAMES.get(s, '')} | {_num(v, '{:.3g}')} | "
+                 f"{_num(k['ke_el_end_by_stage'][s], '{:.3g}')} |")
     L.append("")
     if stress is not None:
         r0 = stress.iloc[0]
