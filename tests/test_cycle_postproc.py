@@ -383,3 +383,14 @@ def test_thermo_header_without_v_prefix_and_extra_column(run):
     assert (th.rho_lens == 0.5).all()
     s = cycle.thermo_series(th).set_index("step")
     assert s.rho_rel[2000] == pytest.approx(0.87) and s.stage[2000] == 2 and s.T_C[2000] == 1400
+
+
+def test_network_figure_of_a_pure_powder(run, tmp_path):
+    """Only NiAl-NiAl contacts (a pure NiAl run): the other pair types are simply absent."""
+    step, box, atoms, contacts = cycle.read_snapshot(run, 1000)
+    nial = atoms[atoms.type == 1]
+    keep = contacts.id1.isin(nial.id) & contacts.id2.isin(nial.id)
+    net = cf.network_table(nial, contacts[keep], box)
+    assert len(net) > 0 and set(net.pair_type) == {"NiAl-NiAl"}
+    cf.plot_network(net, tmp_path / "net.png")
+    assert (tmp_path / "net.png").stat().st_size > 5000

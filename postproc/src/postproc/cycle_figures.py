@@ -416,6 +416,8 @@ def plot_network(table: pd.DataFrame, path_png) -> None:
     ax = fig.add_subplot(projection="3d")
     for label in table.attrs.get("labels") or pd.unique(table.pair_type):
         g = table[table.pair_type == label]
+        if g.empty:                      # e.g. the mixed pair in a pure powder
+            continue
         segs = np.stack([g[["x1_um", "y1_um", "z1_um"]].to_numpy(), g[["x2_um", "y2_um", "z2_um"]].to_numpy()], axis=1)
         ax.add_collection3d(Line3DCollection(segs, colors=PAIR_COLORS.get(label, "grey"), linewidths=1.0,
                                              label=f"{pretty(label)} ({len(g)})"))
