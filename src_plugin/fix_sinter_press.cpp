@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <cstring>
 #include <string>
+#include <utility>
 #include <vector>
 
 using namespace LAMMPS_NS;
@@ -128,28 +129,30 @@ void FixSinterPress::pre_exchange()
   const double *radius = atom->radius;
   const int *tag = atom->tag;
   const double range = neighbor->contactDistanceFactor;
-  int bad[2] = {0, 0}, bad_all[2] = {0, 0};
-  std::vector<int> partners;
-  // a half list holds each pair once: collect the full set of touching partners per atom
-  std::vector<std::vector<int> > touching(atom->nlocal + atom->nghost);
-  for (int ii = 0; ii < list->inum && !bad[0]; ++ii) {
+  const int nlocal = atom->nlocal;
+  // (local atom, id of a touching partner) for both sides of each pair of the half list, and
+  // (atom, own id) for a touch with its own image; a repeated entry is the case to stop on
+  std::vector<std::pair<int, int> > touching;
+  for (int i = 0; i < nlocal; ++i) touching.push_back(std::make_pair(i, tag[i]));
+  for (int ii = 0; ii < list->inum; ++ii) {
     const int i = list->ilist[ii];
     for (int jj = 0; jj < list->numneigh[i]; ++jj) {
       const int j = list->firstneigh[i][jj] & NEIGHMASK;
       const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
       const double cut = range * (radius[i] + radius[j]);
       if (dx * dx + dy * dy + dz * dz >= cut * cut) continue;
-      touching[i].push_back(tag[j]);
-      touching[j].push_back(tag[i]);
+      touching.push_back(std::make_pair(i, tag[j]));
+      if (j < nlocal) touching.push_back(std::make_pair(j, tag[i]));
     }
   }
-  for (int i = 0; i < atom->nlocal && !bad[0]; ++i) {
-    partners = touching[i];
-    partners.push_back(tag[i]);                       // touching its own image counts too
-    std::sort(partners.begin(), partners.end());
-    for (size_t k = 1; k < partners.size(); ++k)
-      if (partners[k] == partners[k - 1]) { bad[0] = tag[i]; bad[1] = partners[k]; break; }
-  }
+  std::sort(touching.begin(), touching.end());
+  int bad[2] = {0, 0}, bad_all[2] = {0, 0};
+  for (size_t k = 1; k < touching.size(); ++k)
+    if (touching[k] == touching[k - 1]) {
+      bad[0] = tag[touching[k].first];
+      bad[1] = touching[k].second;
+      break;
+    }
   MPI_Allreduce(bad, bad_all, 2, MPI_INT, MPI_MAX, world);
   if (bad_all[0]) {
     char msg[500];
