@@ -19,7 +19,7 @@ mkdir -p "$out"
 spec="$out/specimen"
 if [ ! -f "$spec/dense.data" ]; then
   echo "== specimen (Table 1, scale $scale, seed $seed) -> $spec"
-  "$py" -m postproc generate --out "$spec" --scale "$scale" --seed "$seed" --mass-scale 1e10 --np "$np"
+  "$py" -m liggghts_sinter generate --out "$spec" --scale "$scale" --seed "$seed" --mass-scale 1e10 --np "$np"
 fi
 
 echo "== hot-press cycle on $np rank(s) -> $out (progress: tail -f $out/log.lammps)"
@@ -37,5 +37,5 @@ fi
 echo "== cycle finished in $(( $(date +%s) - start )) s wall time"
 grep -E "^residual stress|^cycle finished" "$out/screen.txt" || true
 
-"$py" -m postproc report "$out" --out "$out/report"
+"$py" -m liggghts_sinter report "$out" --out "$out/report"
 echo "== results in $out: log.lammps, particles.dump, contacts.dump, stage_*.restart; report in $out/report/report.md"

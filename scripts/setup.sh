@@ -20,9 +20,9 @@ fi
 
 py=${PYTHON:-python3}
 if [ "${LIGGGHTS_SINTER_SKIP_PIP:-0}" = 1 ]; then :
-elif ! "$py" -c "import postproc, scipy, matplotlib, pytest" >/dev/null 2>&1 || \
+elif ! "$py" -c "import liggghts_sinter, scipy, matplotlib, pytest" >/dev/null 2>&1 || \
    [ "$repo/requirements.txt" -nt "$build/.pip.stamp" ]; then
-  echo "== installing Python packages (requirements.txt, postproc)"
+  echo "== installing Python packages (requirements.txt, postproc/ = liggghts_sinter)"
   "$py" -m pip install -q --disable-pip-version-check --root-user-action=ignore -r "$repo/requirements.txt"
   "$py" -m pip install -q --disable-pip-version-check --root-user-action=ignore --no-deps -e "$repo/postproc"
   mkdir -p "$build" && touch "$build/.pip.stamp"

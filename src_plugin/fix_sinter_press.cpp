@@ -158,7 +158,7 @@ void FixSinterPress::pre_exchange()
     char msg[500];
     snprintf(msg, sizeof(msg), "fix sinter/press: particle %d touches two periodic images of particle %d "
              "(box %g x %g x %g m): the specimen is too small for its largest particles at this density, and "
-             "LIGGGHTS keeps one contact history per partner; use a larger specimen (python -m postproc "
+             "LIGGGHTS keeps one contact history per partner; use a larger specimen (liggghts-sinter "
              "generate --scale)", bad_all[0], bad_all[1], domain->xprd, domain->yprd, domain->zprd);
     error->all(FLERR, msg);
   }

@@ -4,7 +4,7 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
-# the repository's own postproc, whatever copy pip has installed
+# the repository's own liggghts_sinter (postproc/src), whatever copy pip has installed
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "postproc" / "src"))
 
 

@@ -8,7 +8,7 @@ import subprocess
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import postproc
+import liggghts_sinter
 
 REPO = Path(__file__).resolve().parents[1]
 MATERIALS = REPO / "examples" / "materials"
@@ -78,7 +78,7 @@ def run_liggghts(script: str, folder: Path, nprocs: int = 1, variables: dict | N
         return run
     if failed:
         raise LiggghtsFailed(f"liggghts failed (exit {proc.returncode}) in {folder}; last lines:\n{run.tail()}")
-    run.thermo = postproc.read_log(run.log_path)
+    run.thermo = liggghts_sinter.read_log(run.log_path)
     return run
 
 

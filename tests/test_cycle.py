@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-import postproc
+import liggghts_sinter
 from harness import REPO, liggghts_binary, mpi_env
 
 CYCLE = REPO / "examples" / "hot_press" / "in.cycle"
@@ -40,7 +40,7 @@ def run_cycle(specimen: Path, out: Path, timeout: float = 1200, **variables) -> 
 
 def thermo(out: Path) -> pd.DataFrame:
     """All thermo rows of the cycle's stages (the residual-stress block has no 'time' column)."""
-    blocks = [b for b in postproc.read_log(out / "log.lammps") if "time" in b]
+    blocks = [b for b in liggghts_sinter.read_log(out / "log.lammps") if "time" in b]
     return pd.concat(blocks, ignore_index=True)
 
 
@@ -53,7 +53,7 @@ def residual_stress(stdout: str) -> dict:
 
 @pytest.fixture(scope="module")
 def specimen(tmp_path_factory) -> Path:
-    from postproc import specimen as spec
+    from liggghts_sinter import specimen as spec
     out = tmp_path_factory.mktemp("specimen")
     res = spec.generate(out, scale=0.1, seed=4, mass_scale=1e10)
     assert res["ok"]
@@ -76,7 +76,7 @@ def test_cycle_stages_densification_pressure(cycle, specimen):
     assert "cycle finished" in stdout
     # no lost particles (thermo_modify lost error would have stopped the run; the dumps agree)
     n0 = len(pd.read_csv(specimen / "sizes.csv"))
-    frames = postproc.read_dump_frames(out / "particles.dump")
+    frames = liggghts_sinter.read_dump_frames(out / "particles.dump")
     assert all(len(f) == n0 for f in frames.values())
     assert len(frames) >= 20
 
@@ -149,9 +149,9 @@ def test_halving_the_time_scale(cycle, specimen, tmp_path):
 def test_report_figures_and_vtk_on_the_real_cycle(cycle, tmp_path):
     """Issue 6 on real output: every single-run figure and the report from the reduced cycle, the
     CSVs equal to the DataFrames they come from, and a VTK snapshot."""
-    from postproc import cycle as cyc
-    from postproc.__main__ import main as cli
-    from postproc.report import SINGLE_FIGURES
+    from liggghts_sinter import cycle as cyc
+    from liggghts_sinter.__main__ import main as cli
+    from liggghts_sinter.report import SINGLE_FIGURES
     out, _ = cycle
     rep = tmp_path / "report"
     assert cli(["report", str(out), "--out", str(rep)]) == 0
@@ -169,7 +169,7 @@ def test_report_figures_and_vtk_on_the_real_cycle(cycle, tmp_path):
     # thermo contact census (compute sinter/contacts) against the contact dump at the last snapshot
     step, _, atoms, contacts = cyc.read_snapshot(out)
     row = series.set_index("step").loc[step]
-    from postproc import micromechanics as mm
+    from liggghts_sinter import micromechanics as mm
     counts = mm.contact_counts(contacts, atoms.set_index("id").type)
     assert counts["NiAl-NiAl"] == row.n_11 and counts["NiAl-Al2O3"] == row.n_12 and counts["Al2O3-Al2O3"] == row.n_22
     assert cli(["vtk", str(out), "--last", "--out", str(tmp_path / "vtk")]) == 0

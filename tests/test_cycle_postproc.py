@@ -1,4 +1,4 @@
-"""Cycle-run post-processing (postproc.cycle, postproc.cycle_figures): a hand-built run folder in the
+"""Cycle-run post-processing (liggghts_sinter.cycle, liggghts_sinter.cycle_figures): a hand-built run folder in the
 cycle output contract (log.lammps, particles.dump, contacts.dump) with known answers.
 
 :func:`write_cycle_run` is also used by test_report.py and test_vtk_export.py.
@@ -9,11 +9,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from postproc import cycle
-from postproc import cycle_figures as cf
-from postproc.__main__ import main as cli
-from postproc.figures import write_figure
-from postproc.readers import ReadError
+from liggghts_sinter import cycle
+from liggghts_sinter import cycle_figures as cf
+from liggghts_sinter.__main__ import main as cli
+from liggghts_sinter.figures import write_figure
+from liggghts_sinter.readers import ReadError
 
 THERMO_HEADER = ("Step v_stage v_time v_T_C v_p_set v_p_zz v_rho_rel v_rho_theo v_Lz v_n_11 v_n_12 v_n_22 "
                  "v_eq_11 v_eq_12 v_eq_22 v_ke_el v_progress CPULeft")

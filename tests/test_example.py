@@ -1,4 +1,4 @@
-"""The default example (examples/two_particle/in.sinter_pair) and `python -m postproc pair`."""
+"""The default example (examples/two_particle/in.sinter_pair) and `liggghts-sinter pair`."""
 import math
 import subprocess
 import sys
@@ -14,7 +14,7 @@ def test_default_example_and_pair_figure(tmp_path):
     subprocess.run([str(liggghts_binary()), "-in", "in.sinter_pair", "-var", "out", str(tmp_path), "-log",
                     str(tmp_path / "log.liggghts"), "-echo", "none"], cwd=example, env=mpi_env(), check=True,
                    capture_output=True, timeout=300)
-    res = subprocess.run([sys.executable, "-m", "postproc", "pair", str(tmp_path)], capture_output=True, text=True,
+    res = subprocess.run([sys.executable, "-m", "liggghts_sinter", "pair", str(tmp_path)], capture_output=True, text=True,
                          timeout=300)
     assert res.returncode == 0, res.stderr
     assert (tmp_path / "pair_history.png").stat().st_size > 10000
@@ -31,7 +31,7 @@ def test_default_example_and_pair_figure(tmp_path):
 
 
 def test_pair_command_bad_input(tmp_path):
-    res = subprocess.run([sys.executable, "-m", "postproc", "pair", str(tmp_path / "missing")], capture_output=True,
+    res = subprocess.run([sys.executable, "-m", "liggghts_sinter", "pair", str(tmp_path / "missing")], capture_output=True,
                          text=True, timeout=60)
     assert res.returncode == 2
     assert res.stderr.startswith("ERROR:") and "missing" in res.stderr

@@ -1,13 +1,13 @@
-"""Micromechanics of Sec. 3.4 (postproc.micromechanics: Eq. 17-18, Fig. 12-15, residual stresses)
-and the size-distribution figure of Fig. 4/5 (postproc.figures, CLI ``sizes``), on hand-built data."""
+"""Micromechanics of Sec. 3.4 (liggghts_sinter.micromechanics: Eq. 17-18, Fig. 12-15, residual stresses)
+and the size-distribution figure of Fig. 4/5 (liggghts_sinter.figures, CLI ``sizes``), on hand-built data."""
 import numpy as np
 import pandas as pd
 import pytest
 
-from postproc import micromechanics as mm
-from postproc.__main__ import main as cli
-from postproc.figures import size_distribution, write_figure
-from postproc.pair_history import CONTACT_COLUMNS
+from liggghts_sinter import micromechanics as mm
+from liggghts_sinter.__main__ import main as cli
+from liggghts_sinter.figures import size_distribution, write_figure
+from liggghts_sinter.pair_history import CONTACT_COLUMNS
 
 # Particles: 1, 2, 3, 7 NiAl (7 has no contact), 4, 5 Al2O3, 6 a wall particle (type 3).
 TYPES = pd.Series({1: 1, 2: 1, 3: 1, 4: 2, 5: 2, 6: 3, 7: 1})

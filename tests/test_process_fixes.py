@@ -66,7 +66,7 @@ def test_density_eq15_eq16_on_lattice(tmp_path, T_celsius):
 @pytest.fixture(scope="module")
 def dense_specimen(tmp_path_factory):
     """A reduced dense NiAl-Al2O3 specimen from the generator (198 particles, periodic box)."""
-    from postproc import specimen
+    from liggghts_sinter import specimen
     out = tmp_path_factory.mktemp("specimen")
     specimen.generate(out, scale=0.04, seed=4)
     return out

@@ -1,4 +1,4 @@
-"""Tests of postproc.readers on small synthetic LIGGGHTS/LAMMPS files (needs `pip install -e postproc`)."""
+"""Tests of liggghts_sinter.readers on small synthetic LIGGGHTS/LAMMPS files (needs `pip install -e postproc`)."""
 
 import pickle
 import warnings
@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from postproc import (
+from liggghts_sinter import (
     UNITS,
     ReadError,
     TruncatedWarning,

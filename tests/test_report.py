@@ -1,4 +1,4 @@
-"""Report and comparison of cycle runs (postproc.report; CLI report, fig, compare) on the hand-built
+"""Report and comparison of cycle runs (liggghts_sinter.report; CLI report, fig, compare) on the hand-built
 run of test_cycle_postproc.py, plus the real sample cycle output when it exists."""
 import json
 from pathlib import Path
@@ -7,9 +7,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from postproc import cycle
-from postproc.__main__ import main as cli
-from postproc.report import SINGLE_FIGURES, CycleRun, key_numbers
+from liggghts_sinter import cycle
+from liggghts_sinter.__main__ import main as cli
+from liggghts_sinter.report import SINGLE_FIGURES, CycleRun, key_numbers
 from test_cycle_postproc import (DT, KE_MAX, LOADED, SINTERED, write_contacts, write_cycle_run, T_of)
 
 MEASURED = "/work/shared/data/measured/alumina_5Cpm.csv"   # pressureless alumina: test input only

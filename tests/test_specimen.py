@@ -1,4 +1,4 @@
-"""Specimen generator of Sec. 3.1 / Table 1 (postproc.specimen, examples/specimen/in.generate):
+"""Specimen generator of Sec. 3.1 / Table 1 (liggghts_sinter.specimen, examples/specimen/in.generate):
 size sampling, loose packing, data file, the isotropy / uniformity helpers, and the LIGGGHTS
 compaction end to end."""
 import json
@@ -10,9 +10,9 @@ import pytest
 from scipy import integrate
 from scipy.spatial import cKDTree
 
-import postproc
-from postproc import specimen as sp
-from postproc.__main__ import main as cli
+import liggghts_sinter
+from liggghts_sinter import specimen as sp
+from liggghts_sinter.__main__ import main as cli
 
 PHASES = {p["name"]: p for p in sp.TABLE1_PHASES}
 
@@ -212,12 +212,12 @@ def _check_dense(folder, res, loose_sizes, phi=0.60):
     assert res["fabric_ratio"] >= 0.8 and res["isotropic"]
     assert res["coordination"] > 2.0, "hardly any (near) contacts: not compacted"
     # the dump holds the loose specimen's particles, unchanged (room temperature: no expansion)
-    _, _, atoms = postproc.read_dump_last(folder / "dense.dump")
+    _, _, atoms = liggghts_sinter.read_dump_last(folder / "dense.dump")
     atoms = atoms.sort_values("id")
     np.testing.assert_allclose(2e6 * atoms.radius.to_numpy(), loose_sizes.diameter_um.to_numpy(), rtol=1e-12)
     np.testing.assert_array_equal(atoms.type.to_numpy(), loose_sizes.type.to_numpy())
     # the relative density LIGGGHTS printed (compute sinter/density) agrees, and it ran at 293.15 K
-    thermo = pd.concat(postproc.read_log(folder / "log.liggghts"))
+    thermo = pd.concat(liggghts_sinter.read_log(folder / "log.liggghts"))
     assert thermo["dens[1]"].iloc[-1] == pytest.approx(res["packing_fraction"], rel=1e-6)
     assert thermo["dens[1]"].iloc[0] == pytest.approx(res["phi_loose"], rel=1e-9)
     for name in ("dense.restart", "dense.data", "checks.json"):

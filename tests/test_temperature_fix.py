@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-import postproc
+import liggghts_sinter
 from harness import header, materials, run_liggghts
 
 # start 293.15 | heat 0.5 K/s | hold 600 s | cool in 400 s | reheat 2 K/s | cool 1.5 K/s
@@ -60,7 +60,7 @@ def outputs(fix="temp", dt=0.25, every=1, dump=0) -> str:
 
 
 def frames(folder):
-    return {step: atoms.set_index("id") for step, _, atoms in postproc.read_dump(folder / "particles.dump")}
+    return {step: atoms.set_index("id") for step, _, atoms in liggghts_sinter.read_dump(folder / "particles.dump")}
 
 
 # ------------------------------------------------------------------------------ the program

@@ -1,11 +1,11 @@
-"""VTK export (postproc.vtk_export, CLI vtk): files parsed back by an independent reader of the
+"""VTK export (liggghts_sinter.vtk_export, CLI vtk): files parsed back by an independent reader of the
 legacy ASCII PolyData format."""
 import numpy as np
 import pandas as pd
 import pytest
 
-from postproc.__main__ import main as cli
-from postproc.vtk_export import write_contacts_vtk, write_particles_vtk
+from liggghts_sinter.__main__ import main as cli
+from liggghts_sinter.vtk_export import write_contacts_vtk, write_particles_vtk
 from test_cycle_postproc import POS, SINTERED, TYPE, write_cycle_run
 
 

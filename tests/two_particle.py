@@ -6,7 +6,7 @@ from dataclasses import dataclass
 import pandas as pd
 
 from harness import header, materials, run_liggghts
-from postproc.pair_history import read_pair_history
+from liggghts_sinter.pair_history import read_pair_history
 
 
 @dataclass

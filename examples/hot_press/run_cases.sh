@@ -34,7 +34,7 @@ for case in "${cases[@]}"; do
   material=${case%%_*}
   spec="$out/specimen_$material"
   if [ ! -f "$spec/dense.data" ]; then
-    "$py" -m postproc generate --out "$spec" --scale "$scale" --seed "$seed" --mass-scale 1e10 \
+    "$py" -m liggghts_sinter generate --out "$spec" --scale "$scale" --seed "$seed" --mass-scale 1e10 \
         --phases "${phases[$material]}" --np "$np"
   fi
   run="$out/$case"
@@ -49,15 +49,15 @@ for case in "${cases[@]}"; do
     echo "ERROR: $case failed: $(grep -m1 '^ERROR' "$run/screen.txt" || tail -3 "$run/screen.txt")" >&2
     exit 1
   fi
-  "$py" -m postproc report "$run" --out "$run/report" --label "$case"
+  "$py" -m liggghts_sinter report "$run" --out "$run/report" --label "$case"
 done
 
 have() { [ -f "$out/$1/log.lammps" ]; }
 if have composite_1400 && have NiAl_1400 && have Al2O3_1400; then
-  "$py" -m postproc compare "$out/composite_1400" "$out/NiAl_1400" "$out/Al2O3_1400" \
+  "$py" -m liggghts_sinter compare "$out/composite_1400" "$out/NiAl_1400" "$out/Al2O3_1400" \
       --labels "NiAl-Al2O3" "NiAl" "Al2O3" --out "$out/compare_fig09"
 fi
 if have composite_1400 && have composite_1350 && have composite_1300; then
-  "$py" -m postproc compare "$out/composite_1400" "$out/composite_1350" "$out/composite_1300" \
+  "$py" -m liggghts_sinter compare "$out/composite_1400" "$out/composite_1350" "$out/composite_1300" \
       --labels "1400 °C" "1350 °C" "1300 °C" --out "$out/compare_fig10"
 fi

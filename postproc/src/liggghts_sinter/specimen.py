@@ -17,7 +17,7 @@ contraction of the boundaries. Here:
    target packing fraction and relaxes it; :func:`analyse_specimen` checks the result for
    isotropy (:func:`fabric_anisotropy`) and a uniform distribution of the ceramic phase
    (:func:`ceramic_uniformity`), the two requirements named in Section 3.1.
-   :func:`generate` runs the whole procedure (CLI: ``python -m postproc generate``).
+   :func:`generate` runs the whole procedure (CLI: ``liggghts-sinter generate``).
 
 Declared assumption: the sizes of Table 1 are particle *diameters* in micrometres.
 All functions take lengths in metres unless the name says ``_um``.

@@ -1,8 +1,8 @@
 """Figures of the hot-pressing cycle (Nosewicz, Rojek et al., Materials 2019, Fig. 3, 8-15,
-residual stresses) from :mod:`postproc.cycle` DataFrames.
+residual stresses) from :mod:`liggghts_sinter.cycle` DataFrames.
 
-As in :mod:`postproc.figures`, every figure is a table (``*_table`` functions) and a plot drawn
-only from that table (``plot_*``); :func:`postproc.figures.write_figure` writes ``name.csv``
+As in :mod:`liggghts_sinter.figures`, every figure is a table (``*_table`` functions) and a plot drawn
+only from that table (``plot_*``); :func:`liggghts_sinter.figures.write_figure` writes ``name.csv``
 (exactly the plotted numbers) and ``name.png``. Tables carry plot titles etc. in ``attrs``.
 
 Densification rate (Fig. 9b, :func:`densification_rate`): rho_rel(t) of the thermo output is
@@ -106,7 +106,7 @@ def read_measured(path, heating_rate_C_per_min: float | None = None, T_start_C: 
 def density_table(series: pd.DataFrame, measured: pd.DataFrame | None = None, label="simulation",
                   measured_label="measured") -> pd.DataFrame:
     """Fig. 8: long table with columns series (``label`` / ``measured_label``), stage, time_min,
-    rho_rel, rho_rel_err (measured only), T_C. ``series``: :func:`postproc.cycle.thermo_series`."""
+    rho_rel, rho_rel_err (measured only), T_C. ``series``: :func:`liggghts_sinter.cycle.thermo_series`."""
     require_columns(series, ["time_min", "rho_rel", "T_C", "stage"], "thermo")
     sim = pd.DataFrame({"series": label, "stage": series.stage.to_numpy(),
                         "time_min": series.time_min.to_numpy(), "rho_rel": series.rho_rel.to_numpy(),
@@ -455,7 +455,7 @@ VS_DENSITY_STAGES = (1, 2, 3)    # loading and sintering: rho_rel grows; cooling
 def vs_density_table(table: pd.DataFrame, kind: str, phase_names=mm.PHASE_NAMES,
                      stages=VS_DENSITY_STAGES) -> pd.DataFrame:
     """Columns step, stage, time_min, rho_rel and the ``kind`` columns of a
-    :func:`postproc.cycle.micromechanics_table` (kind: contacts, coord, neck or eq), per pair type
+    :func:`liggghts_sinter.cycle.micromechanics_table` (kind: contacts, coord, neck or eq), per pair type
     (per phase for coord) and all, for the snapshots of ``stages`` (default compaction, heating,
     hold, as the paper's figures; None: all). attrs: kind, labels (the plotted columns' labels), stages."""
     labels = (list(phase_names.values()) if kind == "coord" else list(mm.pair_labels(phase_names).values())) + ["all"]
@@ -497,7 +497,7 @@ def neck_histogram_table(snapshots: list[tuple], bins=mm.NECK_BINS, phase_names=
                          neck_states=None) -> pd.DataFrame:
     """Fig. 14: long table, one block per moment: moment (a, b, c ...), target_rho, step, stage,
     rho_rel, bin_lo, bin_hi and the number of contacts per pair type and all in each a/r_min bin
-    (:func:`postproc.micromechanics.neck_histograms`). ``snapshots``: (target_rho, step, stage,
+    (:func:`liggghts_sinter.micromechanics.neck_histograms`). ``snapshots``: (target_rho, step, stage,
     rho_rel, atoms, contacts) per moment."""
     parts = []
     for i, (target, step, stage, rho, atoms, contacts) in enumerate(snapshots):
@@ -546,7 +546,7 @@ def plot_neck_histograms(table: pd.DataFrame, path_png) -> None:
 # --- residual stresses -----------------------------------------------------------------------------
 
 def residual_stress_table(atoms: pd.DataFrame, phase_names=mm.PHASE_NAMES, step=None, stage=None) -> pd.DataFrame:
-    """Volume-averaged stress per phase and all (:func:`postproc.micromechanics.residual_stress_by_phase`:
+    """Volume-averaged stress per phase and all (:func:`liggghts_sinter.micromechanics.residual_stress_by_phase`:
     sum of stress x volume over sum of volumes, tension positive) in MPa: columns phase, xx_MPa .. yz_MPa,
     hydrostatic_MPa, count, step, stage."""
     s = mm.residual_stress_by_phase(atoms, phase_names)

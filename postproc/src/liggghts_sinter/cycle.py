@@ -10,8 +10,8 @@ A cycle run is a folder ``RUN/`` with
 
 :func:`read_cycle_thermo` gives the thermo output, :func:`micromechanics_table` one row per
 dump snapshot with the relative density of the same step and the micromechanical measures of
-Sec. 3.4 (computed by :mod:`postproc.micromechanics`), :func:`read_snapshot` one snapshot.
-Bad input raises :class:`~postproc.readers.ReadError` (or ValueError) naming the file.
+Sec. 3.4 (computed by :mod:`liggghts_sinter.micromechanics`), :func:`read_snapshot` one snapshot.
+Bad input raises :class:`~liggghts_sinter.readers.ReadError` (or ValueError) naming the file.
 """
 from __future__ import annotations
 
@@ -86,7 +86,7 @@ def friendly_thermo(thermo: pd.DataFrame, source="thermo") -> pd.DataFrame:
     additional columns (e.g. ``rho_lens``); ``Step`` -> ``step``, ``CPULeft`` -> ``cpu_left``.
     Columns are found by name, never by position. All short names of :data:`THERMO_NAMES` are
     required (ReadError naming ``source`` otherwise); ``stage`` and ``step`` become int, other
-    columns (e.g. ``run`` of :func:`~postproc.readers.read_thermo`) are kept. Units in
+    columns (e.g. ``run`` of :func:`~liggghts_sinter.readers.read_thermo`) are kept. Units in
     ``attrs["units"]``."""
     def short(c):
         c = str(c)
@@ -218,7 +218,7 @@ def _steps_text(steps) -> str:
 
 def snapshot_measures(atoms: pd.DataFrame, contacts: pd.DataFrame, box: dict | None = None,
                       phase_names=mm.PHASE_NAMES, neck_states=None) -> dict:
-    """Micromechanical measures of one snapshot (Sec. 3.4), from :mod:`postproc.micromechanics`:
+    """Micromechanical measures of one snapshot (Sec. 3.4), from :mod:`liggghts_sinter.micromechanics`:
 
     ``n_particles``, ``np_<phase>``; ``contacts_<pair>`` and ``contacts_all`` (unique contacts,
     Fig. 12a); ``coord_all``, ``coord_<phase>`` (Eq. 17-18, Fig. 12b); ``neck_<pair>``,

@@ -1,4 +1,4 @@
-"""Command line of postproc: ``python -m postproc SUBCOMMAND ...``.
+"""Command line of liggghts_sinter: ``liggghts-sinter SUBCOMMAND ...``.
 
 Each subcommand registers itself in :data:`SUBCOMMANDS` as ``name: (add_arguments, run)``;
 ``run(args)`` returns the exit code.
@@ -296,7 +296,7 @@ SUBCOMMANDS = {"generate": (_generate_arguments, _generate), "pair": (_pair_argu
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m postproc", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="liggghts-sinter", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
     for name, (add_arguments, _) in SUBCOMMANDS.items():
         add_arguments(sub.add_parser(name, help=f"{name} (see --help)"))

@@ -1,9 +1,9 @@
 """Micromechanical statistics of a DEM specimen (Nosewicz, Rojek et al., Materials 2019, Sec. 3.4).
 
-Inputs are the DataFrames of :mod:`postproc.readers`:
+Inputs are the DataFrames of :mod:`liggghts_sinter.readers`:
 
 * ``contacts``: one frame of the contact ``dump local`` with columns
-  :data:`postproc.pair_history.CONTACT_COLUMNS` (``id1 id2 periodic state neck uv pair``;
+  :data:`liggghts_sinter.pair_history.CONTACT_COLUMNS` (``id1 id2 periodic state neck uv pair``;
   state 0 compaction / 1 sintering / 2 bond = equilibrium, neck = a [m],
   pair = 100 min(type) + max(type)).
 * ``atom_types``: Series type by particle id (types 1 NiAl, 2 Al2O3, 3 walls), or a

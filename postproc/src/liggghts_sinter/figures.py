@@ -1,4 +1,4 @@
-"""Figures of the paper (Nosewicz, Rojek et al., Materials 2019) from postproc data.
+"""Figures of the paper (Nosewicz, Rojek et al., Materials 2019) from liggghts_sinter data.
 
 Each figure is a table (DataFrame) plus a plot drawn only from that table;
 :func:`write_figure` saves both, so ``name.csv`` holds exactly the plotted numbers.
