@@ -25,6 +25,11 @@ if(NOT MPI_CXX_FOUND)
 endif()
 
 include(cmake/LiggghtsSource.cmake)
+include(cmake/ContactLayout.cmake)
+
+# contact states and history slots: generated from the one table the Python package reads too
+set(SINTER_LAYOUT_JSON "${CMAKE_SOURCE_DIR}/postproc/src/liggghts_sinter/data/contact_layout.json")
+sinter_contact_layout("${SINTER_LAYOUT_JSON}" "${CMAKE_BINARY_DIR}/generated/sinter_contact_layout.h")
 
 # --- our plugin: headers are linked into LIGGGHTS' src/ so Make.sh finds them --------------------
 file(GLOB PLUGIN_HEADERS CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/src_plugin/*.h")
@@ -75,7 +80,8 @@ endif()
 add_executable(liggghts ${PLUGIN_SOURCES} ${LIGGGHTS_SOURCES})
 add_dependencies(liggghts liggghts_styles)
 set_target_properties(liggghts PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
-target_include_directories(liggghts PRIVATE "${LIGGGHTS_SRC_DIR}" "${CMAKE_SOURCE_DIR}/src_plugin")
+target_include_directories(liggghts PRIVATE "${LIGGGHTS_SRC_DIR}" "${CMAKE_SOURCE_DIR}/src_plugin"
+                           "${CMAKE_BINARY_DIR}/generated")
 target_link_libraries(liggghts PRIVATE MPI::MPI_CXX)
 target_compile_definitions(liggghts PRIVATE ${_vtk_defs})
 if(_vtk_defs)

@@ -13,7 +13,7 @@
 #include "neigh_list.h"
 #include "neighbor.h"
 #include "pair_gran_proxy.h"
-#include "sinter_law.h"
+#include "sinter_contact.h"
 #include "update.h"
 #include <cmath>
 #include <cstring>
@@ -22,7 +22,7 @@ using namespace LAMMPS_NS;
 using namespace SinterCensus;
 
 ComputeSinterContacts::ComputeSinterContacts(LAMMPS *lmp, int &iarg, int narg, char **arg) :
-  Compute(lmp, iarg, narg, arg), pair_(NULL), state_off_(-1), neck_off_(-1), uv_off_(-1), Yeff_(NULL),
+  Compute(lmp, iarg, narg, arg), pair_(NULL), hist_off_(-1), Yeff_(NULL),
   flat_local_(NULL), flat_(NULL)
 {
   if (iarg != narg) error->all(FLERR, "compute sinter/contacts: takes no arguments ('compute ID group sinter/contacts')");
@@ -49,24 +49,20 @@ void ComputeSinterContacts::init()
   pair_ = static_cast<PairGran *>(force->pair_match("gran", 0));
   if (!pair_) error->all(FLERR, "compute sinter/contacts needs pair_style gran model sinter");
   PairGranProxy *proxy = static_cast<PairGranProxy *>(pair_);
-  state_off_ = proxy->get_history_offset("sinter_state");
-  neck_off_ = proxy->get_history_offset("sinter_neck");
-  uv_off_ = proxy->get_history_offset("sinter_uv");
-  if (state_off_ < 0 || neck_off_ < 0 || uv_off_ < 0)
+  hist_off_ = proxy->get_history_offset(SinterLaw::HISTORY_NAMES[SinterLaw::HIST_STATE]);
+  if (hist_off_ < 0)
     error->all(FLERR, "compute sinter/contacts needs pair_style gran model sinter (no sinter_state contact history)");
 
-  // E* as LIGGGHTS' Yeff: 1 / ((1 - nu_i^2) / E_i + (1 - nu_j^2) / E_j)
+  // E* of Eq. (2) per type pair (the registry's Yeff is not reachable from a compute)
   const int nt = atom->ntypes;
   FixPropertyGlobal *E = static_cast<FixPropertyGlobal *>(
       modify->find_fix_property("youngsModulus", "property/global", "peratomtype", nt, 0, "compute sinter/contacts"));
   FixPropertyGlobal *nu = static_cast<FixPropertyGlobal *>(
       modify->find_fix_property("poissonsRatio", "property/global", "peratomtype", nt, 0, "compute sinter/contacts"));
   for (int i = 1; i <= nt; ++i)
-    for (int j = 1; j <= nt; ++j) {
-      const double Ei = E->compute_vector(i - 1), Ej = E->compute_vector(j - 1);
-      const double ni = nu->compute_vector(i - 1), nj = nu->compute_vector(j - 1);
-      Yeff_[i][j] = 1.0 / ((1.0 - ni * ni) / Ei + (1.0 - nj * nj) / Ej);
-    }
+    for (int j = 1; j <= nt; ++j)
+      Yeff_[i][j] = SinterLaw::effective_modulus(E->compute_vector(i - 1), nu->compute_vector(i - 1),
+                                                 E->compute_vector(j - 1), nu->compute_vector(j - 1));
 }
 
 void ComputeSinterContacts::compute_array()
@@ -85,6 +81,7 @@ void ComputeSinterContacts::compute_array()
   const bool newton = force->newton_pair;
   const int dnum = pair_->dnum();
   const double range = neighbor->contactDistanceFactor;
+  static const double no_history[SinterLaw::N_HISTORY] = {0.0};   // a pair without history: compaction
 
   for (int ii = 0; ii < list->inum; ++ii) {
     const int i = list->ilist[ii];
@@ -98,23 +95,21 @@ void ComputeSinterContacts::compute_array()
       const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
       const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
       const double radsum = radius[i] + radius[j];
-      const double *hist = hist_all ? &hist_all[dnum * jj] : NULL;
-      const int state = hist ? static_cast<int>(hist[state_off_]) : 0;
+      const double *h = hist_all ? &hist_all[dnum * jj + hist_off_] : no_history;
+      const int state = SinterLaw::contact_state(h);
       if (d >= radsum && (state == SinterLaw::COMPACTION || d >= range * radsum)) continue;
-      const double rmin = std::min(radius[i], radius[j]);
+      SinterLaw::ContactGeometry g;
+      g.reff = SinterLaw::effective_radius(radius[i], radius[j]);
+      g.rmin = SinterLaw::min_radius(radius[i], radius[j]);
+      g.u = radsum - d;
+      g.E = Yeff_[type[i]][type[j]];
       double *row = &flat_local_[pair_row(type[i], type[j], ntypes) * NCOLUMNS];
       row[CONTACTS] += 1.0;
       if (state == SinterLaw::SINTERING) row[SINTERING] += 1.0;
       if (state == SinterLaw::BOND) row[BONDS] += 1.0;
-      const double a = state == SinterLaw::COMPACTION ? SinterLaw::initial_neck(rmin, radsum - d) : hist[neck_off_];
-      row[NECK_SUM] += a / rmin;
+      row[NECK_SUM] += SinterLaw::contact_neck(h, g) / g.rmin;
       row[LENS_VOLUME] += lens_volume(radius[i], radius[j], d);
-      const double E = Yeff_[type[i]][type[j]], u = radsum - d;
-      const double reff = radius[i] * radius[j] / radsum;
-      if (state == SinterLaw::BOND)
-        row[ELASTIC_ENERGY] += bond_energy(SinterLaw::bond_stiffness(E, hist[neck_off_]), u - hist[uv_off_]);
-      else
-        row[ELASTIC_ENERGY] += hertz_energy(E, reff, state == SinterLaw::SINTERING ? u - hist[uv_off_] : u);
+      row[ELASTIC_ENERGY] += SinterLaw::contact_elastic_energy(h, g);
     }
   }
   MPI_Allreduce(flat_local_, flat_, n, MPI_DOUBLE, MPI_SUM, world);

@@ -38,7 +38,7 @@ public:
 
 private:
   class PairGran *pair_;
-  int state_off_, neck_off_, uv_off_;
+  int hist_off_;                  // offset of the first sinter history slot
   double **Yeff_;          // E* per type pair (LIGGGHTS' Yeff, Eq. 2)
   double *flat_local_, *flat_;
 };

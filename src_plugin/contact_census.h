@@ -31,17 +31,6 @@ inline int pair_row(int ti, int tj, int ntypes)
 
 inline int pair_rows(int ntypes) { return ntypes * (ntypes + 1) / 2; }
 
-// Elastic energy stored in a Hertz spring K u^{3/2} (K = 4/3 E* sqrt(R*), Eq. 1 and 6) compressed
-// (or, A11, stretched) by u_e: the integral 2/5 K |u_e|^{5/2}.
-inline double hertz_energy(double E, double reff, double ue)
-{
-  const double a = std::fabs(ue);
-  return 0.4 * (4.0 / 3.0) * E * std::sqrt(reff) * a * a * std::sqrt(a);
-}
-
-// Elastic energy of a linear bond of stiffness k displaced by du from its rest overlap
-inline double bond_energy(double k, double du) { return 0.5 * k * du * du; }
-
 // Columns of one row of the census
 enum Column { CONTACTS = 0, SINTERING, BONDS, NECK_SUM, LENS_VOLUME, ELASTIC_ENERGY, NCOLUMNS };
 

@@ -119,8 +119,8 @@ def test_cooling_bond_carries_tension_and_is_symmetric(tmp_path):
         last = h.iloc[-1]
         assert last.state == 2, "contact did not become a bond on cooling"
         E = ref.NIAL_AL2O3.E_eff
-        assert last.u == pytest.approx(last.uv - P / (2 * E * last.neck), rel=1e-3), "bond stretch != P/(2 E a)"
-        assert last.u < last.uv, "the pull did not stretch the bond"
+        assert last.u == pytest.approx(last.u_ref - P / (2 * E * last.neck), rel=1e-3), "bond stretch != P/(2 E a)"
+        assert last.u < last.u_ref, "the pull did not stretch the bond"
         # Newton's third law on the particles (only contact + external forces act)
         assert last.fz1 == pytest.approx(-last.fz2, rel=1e-9, abs=1e-12)
     a, b = results[(1, 2)], results[(2, 1)]
@@ -161,8 +161,8 @@ timestep {tp.dt}
 compute cpgl all pair/gran/local id history
 dump dp all custom {tp.every} particles.dump id type x y z radius mass fx fy fz
 dump_modify dp sort id format "%d %d %.16g %.16g %.16g %.16g %.16g %.16g %.16g %.16g"
-dump dl all local {tp.every} contacts.dump c_cpgl[1] c_cpgl[2] c_cpgl[3] c_cpgl[4] c_cpgl[5] c_cpgl[6] c_cpgl[7]
-dump_modify dl format "%.16g %.16g %.16g %.16g %.16g %.16g %.16g"
+dump dl all local {tp.every} contacts.dump c_cpgl[1] c_cpgl[2] c_cpgl[3] c_cpgl[4] c_cpgl[5] c_cpgl[6] c_cpgl[7] c_cpgl[8] c_cpgl[9]
+dump_modify dl format "%.16g %.16g %.16g %.16g %.16g %.16g %.16g %.16g %.16g"
 run 10000
 """
     (tmp_path / "split" / "particles.dump").unlink()

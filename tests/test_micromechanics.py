@@ -28,7 +28,7 @@ LABELS = ["NiAl-NiAl", "Al2O3-Al2O3", "NiAl-Al2O3"]
 
 @pytest.fixture
 def contacts():
-    return pd.DataFrame(ROWS, columns=CONTACT_COLUMNS)
+    return pd.DataFrame(ROWS, columns=CONTACT_COLUMNS[:7])   # id1 .. pair; u_prev, u_ref not needed here
 
 
 def test_unique_contacts_keeps_first_of_each_unordered_pair(contacts):
@@ -141,7 +141,7 @@ def test_missing_columns_and_ids_are_clear_errors(contacts):
     with pytest.raises(ValueError, match="pair"):          # no atom_types: the pair code is needed
         mm.equilibrium_fraction(contacts.drop(columns="pair"))
     with pytest.raises(ValueError, match="id.*8"):
-        mm.contact_counts(pd.concat([contacts, pd.DataFrame([(7, 8, 0, 0, 0, 0, 101)], columns=CONTACT_COLUMNS)]),
+        mm.contact_counts(pd.concat([contacts, pd.DataFrame([(7, 8, 0, 0, 0, 0, 101)], columns=CONTACT_COLUMNS[:7])]),
                           TYPES)
     atoms = pd.DataFrame({"type": [1], "sxx": [1.0], "syy": [1.0], "szz": [1.0],
                           "sxy": [0.0], "sxz": [0.0], "syz": [0.0]})

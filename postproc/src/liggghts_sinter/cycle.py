@@ -23,6 +23,7 @@ import numpy as np
 import pandas as pd
 
 from . import micromechanics as mm
+from .contact_layout import INT_COLUMNS, local_columns
 from .readers import ReadError, read_dump, read_dump_local, read_thermo, require_columns
 
 __all__ = [
@@ -52,11 +53,11 @@ THERMO_UNITS = {
 STAGE_NAMES = {1: "compaction", 2: "heating", 3: "hold", 4: "cooling", 5: "unloading"}
 SINTERING_STAGES = (2, 3)       # heating + hold at Ts: the window of Fig. 10
 #: entry columns of contacts.dump (its header says c_cpgl[1] ...; renamed on reading)
-CYCLE_CONTACT_COLUMNS = ["id1", "id2", "periodic", "fx", "fy", "fz", "state", "neck", "uv", "pair"]
+CYCLE_CONTACT_COLUMNS = local_columns(force=True)   # ids, force, the sinter history slots
 #: columns particles.dump must have
 PARTICLE_COLUMNS = ["id", "type", "x", "y", "z", "radius", "vx", "vy", "vz", "fx", "fy", "fz",
                     *[f"c_stress[{i}]" for i in range(1, 7)]]
-_CONTACT_INTS = ["id1", "id2", "periodic", "state", "pair"]
+_CONTACT_INTS = INT_COLUMNS
 
 
 def column(kind: str, label: str) -> str:

@@ -27,6 +27,7 @@ from itertools import combinations
 import numpy as np
 import pandas as pd
 
+from .contact_layout import STATE_CODES
 from .readers import require_columns
 
 __all__ = [
@@ -37,7 +38,7 @@ __all__ = [
 ]
 
 PHASE_NAMES = {1: "NiAl", 2: "Al2O3"}
-BOND_STATE = 2                          # contact state after the end of sintering (a = a_max, Eq. 14)
+BOND_STATE = STATE_CODES["BOND"]        # contact state after the end of sintering (a = a_max, Eq. 14)
 NECK_BINS = np.linspace(0.0, 1.0, 21)   # a / r_min bins of Fig. 14
 STRESS_COMPONENTS = ("xx", "yy", "zz", "xy", "xz", "yz")   # order of compute stress/atom
 

@@ -7,12 +7,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from .contact_layout import HISTORY_COLUMNS, STATE_LABELS, local_columns
 from .readers import read_dump, read_dump_local, read_log
 
-# dump local columns written by the examples and tests: c_cpgl[1..7] of
+# dump local columns written by the examples and tests: c_cpgl[1..9] of
 # `compute pair/gran/local id history` with pair_style gran model sinter tangential history
-CONTACT_COLUMNS = ["id1", "id2", "periodic", "state", "neck", "uv", "pair"]
-STATE_NAMES = {0: "compaction", 1: "sintering", 2: "bond"}
+CONTACT_COLUMNS = local_columns()              # id1 id2 periodic + the sinter history slots
+STATE_NAMES = STATE_LABELS
 
 
 def read_pair_history(folder, dt: float | None = None, particles: str = "particles.dump",
@@ -38,10 +39,10 @@ def read_pair_history(folder, dt: float | None = None, particles: str = "particl
                 row[col + "1"], row[col + "2"] = a[col][0], a[col][1]
         c = frames.get(step)
         if c is not None and len(c):
-            row.update({k: float(c[k].iloc[0]) for k in ("state", "neck", "uv", "pair")})
+            row.update({k: float(c[k].iloc[0]) for k in HISTORY_COLUMNS})
         rows.append(row)
     df = pd.DataFrame(rows)
-    for k in ("state", "neck", "uv", "pair"):
+    for k in HISTORY_COLUMNS:
         if k not in df:
             df[k] = np.nan
     df["neck_over_rmin"] = df.neck / np.minimum(df.r1, df.r2)
