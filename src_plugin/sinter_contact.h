@@ -99,7 +99,23 @@ inline double bonded_force(const double *h, const ContactGeometry &g, double &kn
 
 // --- one step of the contact's life, and its force ---------------------------------------------
 
-// cooling: the temperature program is in a cooling segment (A13). pair: type pair code.
+// A sintering contact's step: sinter (Eq. 13, 4-8) and bond at a_max (Eq. 14), bond on cooling
+// (A13), or pause below T_act.
+inline void sinter_or_bond(double *h, const PairConstants &p, const PairRates &r, bool cooling,
+                           const ContactGeometry &g, double dt)
+{
+  if (r.sintering) {
+    sintering_step(h, p, r, g, dt);
+    if (h[HIST_NECK] >= p.sin_half_psi * g.rmin) form_bond(h, p, g);     // a_max, Eq. (14)
+  } else if (cooling) {
+    form_bond(h, p, g);
+  } else {
+    sintering_pause(h, g);
+  }
+}
+
+// One step of the contact's life. cooling: the temperature program is in a cooling segment
+// (A13); pair: type pair code.
 inline void advance_contact(double *h, int pair, const PairConstants &p, const PairRates &r, bool cooling,
                             const ContactGeometry &g, double dt)
 {
@@ -107,17 +123,11 @@ inline void advance_contact(double *h, int pair, const PairConstants &p, const P
   switch (contact_state(h)) {
     case COMPACTION:
       if (!r.sintering) { compaction_step(h, g); return; }
-      start_sintering(h, p, g);
-      /* fall through: it sinters from this step on */
+      start_sintering(h, p, g);                        // and it sinters from this step on
+      sinter_or_bond(h, p, r, cooling, g, dt);
+      return;
     case SINTERING:
-      if (r.sintering) {
-        sintering_step(h, p, r, g, dt);
-        if (h[HIST_NECK] >= p.sin_half_psi * g.rmin) form_bond(h, p, g);   // a_max, Eq. (14)
-      } else if (cooling) {
-        form_bond(h, p, g);
-      } else {
-        sintering_pause(h, g);
-      }
+      sinter_or_bond(h, p, r, cooling, g, dt);
       return;
     default:                                           // BOND: nothing evolves
       return;

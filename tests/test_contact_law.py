@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import reference_two_particle as ref
-from two_particle import TwoParticle
+from two_particle import CONTACT_DUMP_COLUMNS, CONTACT_DUMP_FORMAT, TwoParticle
 
 T_SINTER = 1673.15
 D0_SCALE = 1e4          # speeds diffusion up so a whole neck grows in ~1e5 steps (time scaling)
@@ -161,8 +161,8 @@ timestep {tp.dt}
 compute cpgl all pair/gran/local id history
 dump dp all custom {tp.every} particles.dump id type x y z radius mass fx fy fz
 dump_modify dp sort id format "%d %d %.16g %.16g %.16g %.16g %.16g %.16g %.16g %.16g"
-dump dl all local {tp.every} contacts.dump c_cpgl[1] c_cpgl[2] c_cpgl[3] c_cpgl[4] c_cpgl[5] c_cpgl[6] c_cpgl[7] c_cpgl[8] c_cpgl[9]
-dump_modify dl format "%.16g %.16g %.16g %.16g %.16g %.16g %.16g %.16g %.16g"
+dump dl all local {tp.every} contacts.dump {CONTACT_DUMP_COLUMNS}
+dump_modify dl format "{CONTACT_DUMP_FORMAT}"
 run 10000
 """
     (tmp_path / "split" / "particles.dump").unlink()

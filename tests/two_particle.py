@@ -6,7 +6,11 @@ from dataclasses import dataclass
 import pandas as pd
 
 from harness import header, materials, run_liggghts
-from liggghts_sinter.pair_history import read_pair_history
+from liggghts_sinter.pair_history import CONTACT_COLUMNS, read_pair_history
+
+# `dump local` of every column of `compute pair/gran/local id history` (contact_layout.json)
+CONTACT_DUMP_COLUMNS = " ".join(f"c_cpgl[{k}]" for k in range(1, len(CONTACT_COLUMNS) + 1))
+CONTACT_DUMP_FORMAT = " ".join(["%.16g"] * len(CONTACT_COLUMNS))
 
 
 @dataclass
@@ -54,8 +58,8 @@ thermo_style custom step time f_temp
 thermo {max(self.steps // 10, 1)}
 dump dp all custom {self.every} particles.dump id type x y z radius mass fx fy fz
 dump_modify dp sort id format "%d %d %.16g %.16g %.16g %.16g %.16g %.16g %.16g %.16g"
-dump dl all local {self.every} contacts.dump c_cpgl[1] c_cpgl[2] c_cpgl[3] c_cpgl[4] c_cpgl[5] c_cpgl[6] c_cpgl[7] c_cpgl[8] c_cpgl[9]
-dump_modify dl format "%.16g %.16g %.16g %.16g %.16g %.16g %.16g %.16g %.16g"
+dump dl all local {self.every} contacts.dump {CONTACT_DUMP_COLUMNS}
+dump_modify dl format "{CONTACT_DUMP_FORMAT}"
 """
         if self.load:
             s += f"fix load1 g1 addforce 0 0 {self.load}\nfix load2 g2 addforce 0 0 {-self.load}\n"
