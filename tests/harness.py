@@ -9,9 +9,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import liggghts_sinter
+from liggghts_sinter import materials as material_tables
 
 REPO = Path(__file__).resolve().parents[1]
 MATERIALS = REPO / "examples" / "materials"
+# where the tests write the LIGGGHTS includes generated from the tables (conftest.py sets a
+# session temporary folder)
+INCLUDE_DIR: Path | None = None
 
 
 def liggghts_binary() -> Path:
@@ -105,5 +109,20 @@ neigh_modify delay 0
 """
 
 
+def material_table(name: str = "nial_al2o3") -> material_tables.MaterialTable:
+    """examples/materials/NAME.toml, loaded and validated."""
+    return material_tables.load(MATERIALS / f"{name}.toml")
+
+
+def material_include(name: str = "nial_al2o3") -> Path:
+    """The LIGGGHTS include generated from examples/materials/NAME.toml (written once per session)."""
+    if INCLUDE_DIR is None:
+        raise RuntimeError("harness.INCLUDE_DIR is not set (tests/conftest.py sets it per session)")
+    path = INCLUDE_DIR / f"{name}.in"
+    if not path.exists():
+        material_tables.write_include(MATERIALS / f"{name}.toml", path)
+    return path
+
+
 def materials(name: str = "nial_al2o3") -> str:
-    return f"include {MATERIALS / (name + '.in')}\n"
+    return f"include {material_include(name)}\n"

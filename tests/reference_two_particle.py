@@ -22,6 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from harness import material_table
+
 KB = 1.380649e-23
 R_GAS = 8.314462618
 
@@ -49,9 +51,19 @@ class Pair:
         return self.D0 * math.exp(-self.dH / (R_GAS * T)) * self.delta * self.omega / (KB * T)
 
 
-NIAL_NIAL = Pair(183e9, 0.34, 183e9, 0.34, 1.20e-29, 2.55e-5, 185e3, 0.5e-9, 1.57, 147.0, True)
-AL2O3_AL2O3 = Pair(404e9, 0.232, 404e9, 0.232, 8.47e-30, 9.751, 389e3, 0.5e-9, 1.28, 127.0, True)
-NIAL_AL2O3 = Pair(183e9, 0.34, 404e9, 0.232, 9.01e-30, 3e-2, 280e3, 0.5e-9, 1.425, 137.0, False)
+def table_pair(table, a, b) -> Pair:
+    """The constants of the pair of types a, b (ids or names) from a material table
+    (liggghts_sinter.materials); the equations above stay independent of the C++."""
+    ta, tb = table.type(a), table.type(b)
+    v = {k: table.pair(k, a, b) for k in ("Omega", "D0", "dH", "delta", "gamma", "psi", "drive")}
+    return Pair(ta.values["E"], ta.values["nu"], tb.values["E"], tb.values["nu"], v["Omega"], v["D0"], v["dH"],
+                v["delta"], v["gamma"], v["psi"], bool(v["drive"]), table.contact_value("restitution", a, b))
+
+
+_TABLE = material_table()       # examples/materials/nial_al2o3.toml
+NIAL_NIAL = table_pair(_TABLE, "NiAl", "NiAl")
+AL2O3_AL2O3 = table_pair(_TABLE, "Al2O3", "Al2O3")
+NIAL_AL2O3 = table_pair(_TABLE, "NiAl", "Al2O3")
 
 
 def sphere_mass(radius: float, density: float) -> float:

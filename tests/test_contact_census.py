@@ -5,10 +5,12 @@ import math
 
 import pytest
 
-from harness import materials, preamble, run_liggghts
+from harness import material_table, materials, preamble, run_liggghts
 
-E = {1: 183e9, 2: 404e9}
-NU = {1: 0.34, 2: 0.232}
+TABLE = material_table()       # types 1 NiAl, 2 Al2O3, 3 wall
+E = {t.id: t.values["E"] for t in TABLE.types}
+NU = {t.id: t.values["nu"] for t in TABLE.types}
+RHO = {t.id: t.values["density"] for t in TABLE.types}
 
 # id: (type, radius, position) - A-B NiAl-NiAl (crosses x = 0, the rank boundary with 2 ranks),
 # A-C mixed, D-E Al2O3-Al2O3 across the periodic x boundary, F alone
@@ -27,7 +29,7 @@ ROWS = {"11": 1, "12": 2, "13": 3, "22": 4, "23": 5, "33": 6}
 
 def script() -> str:
     atoms = "".join(f"create_atoms {t} single {x} {y} {z} units box\n" for t, _, (x, y, z) in PARTICLES.values())
-    sets = "".join(f"set atom {i} diameter {2 * r} density {5910 if t == 1 else 3970}\n"
+    sets = "".join(f"set atom {i} diameter {2 * r} density {RHO[t]}\n"
                    for i, (t, r, _) in PARTICLES.items())
     cols = " ".join(f"c_census[{ROWS[p]}][{c + 1}]" for p in ("11", "12", "22") for c in range(6))
     return f"""processors * 1 1

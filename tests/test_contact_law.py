@@ -10,7 +10,8 @@ from two_particle import TwoParticle
 
 T_SINTER = 1673.15
 D0_SCALE = 1e4          # speeds diffusion up so a whole neck grows in ~1e5 steps (time scaling)
-NIAL_D0 = {"D0_11": 2.55e-5 * D0_SCALE}
+NIAL_D0 = {"D0_11": ref.NIAL_NIAL.D0 * D0_SCALE}
+MIXED_D0 = {"D0_12": ref.NIAL_AL2O3.D0 * D0_SCALE}
 
 
 def compare_with_reference(tp: TwoParticle, pair: ref.Pair, folder, variables, D0_scale=D0_SCALE, T=T_SINTER):
@@ -49,7 +50,7 @@ def test_arrhenius_rate_ratio(tmp_path):
     rates = {}
     for T in (1673.15, 1573.15):
         tp = TwoParticle(program=f"start {T} hold 1e9", steps=20000, every=10)
-        h = tp.run(tmp_path / str(T), variables={"D0_11": 2.55e-5 * 1e3})
+        h = tp.run(tmp_path / str(T), variables={"D0_11": ref.NIAL_NIAL.D0 * 1e3})
         s = h[(h.time > 0) & (h.state == 1)]
         a, uv, t = s.neck.to_numpy(), s.uv.to_numpy(), s.time.to_numpy()
         rate = np.gradient(uv, t)
@@ -62,7 +63,7 @@ def test_arrhenius_rate_ratio(tmp_path):
 
 
 def test_mixed_pair_no_driving_force(tmp_path):
-    free = TwoParticle(type1=1, type2=2, steps=20000, every=500).run(tmp_path / "free", variables={"D0_12": 3e-2 * D0_SCALE})
+    free = TwoParticle(type1=1, type2=2, steps=20000, every=500).run(tmp_path / "free", variables=MIXED_D0)
     assert (free[free.time > 0].state == 1).all()
     assert free.u.iloc[-1] <= free.u.iloc[0] * 1.0001, "mixed pair approached without load"
     necks = free[free.time > 0].neck
@@ -71,7 +72,7 @@ def test_mixed_pair_no_driving_force(tmp_path):
 
 def test_mixed_pair_viscous_approach_under_load(tmp_path):
     tp = TwoParticle(type1=1, type2=2, load=1e-4, dt=5e-6, steps=120000, every=400)
-    h, t_switch, a_max, rel_a, rel_u = compare_with_reference(tp, ref.NIAL_AL2O3, tmp_path, {"D0_12": 3e-2 * D0_SCALE})
+    h, t_switch, a_max, rel_a, rel_u = compare_with_reference(tp, ref.NIAL_AL2O3, tmp_path, MIXED_D0)
     assert rel_a.max() <= 0.01 and rel_u.max() <= 0.01, (rel_a.max(), rel_u.max())
     assert h.u.iloc[-1] > 5 * tp.u0, "no viscous approach under load"
 
@@ -98,8 +99,8 @@ def test_compaction_restitution(tmp_path):
     from harness import run_liggghts
     run = run_liggghts(script, tmp_path)
     v_end = run.thermo[-1]["vrel"].iloc[-1]
-    m = 5.91e13 * 4 / 3 * math.pi * r ** 3
-    e_ref = ref.hertz_impact(ref.NIAL_NIAL.E_eff, r / 2, m / 2, 0.5, v0)
+    m = tp.density * 4 / 3 * math.pi * r ** 3
+    e_ref = ref.hertz_impact(ref.NIAL_NIAL.E_eff, r / 2, m / 2, ref.NIAL_NIAL.restitution, v0)
     assert v_end / v0 == pytest.approx(e_ref, rel=0.005)
     assert 0.3 < e_ref < 0.7
 
@@ -113,8 +114,7 @@ def test_cooling_bond_carries_tension_and_is_symmetric(tmp_path):
     for order in ((1, 2), (2, 1)):
         tp = TwoParticle(type1=order[0], type2=order[1], program=program, tension=P, tension_from=30000,
                          steps=60000, every=500, load=1e-4)
-        tp_script_vars = {"D0_12": 3e-2 * D0_SCALE}
-        h = tp.run(tmp_path / f"{order[0]}{order[1]}", variables=tp_script_vars)
+        h = tp.run(tmp_path / f"{order[0]}{order[1]}", variables=MIXED_D0)
         results[order] = h
         last = h.iloc[-1]
         assert last.state == 2, "contact did not become a bond on cooling"

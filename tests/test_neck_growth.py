@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from harness import materials, preamble, run_liggghts
+from harness import material_table, materials, preamble, run_liggghts
 
 R = 2e-6
 Z0 = 1.99e-6            # centres at -Z0, +Z0: overlap u0 = 2 (R - Z0)
@@ -21,7 +21,7 @@ neigh_modify delay 0
 pair_coeff * *
 create_atoms 1 single 0 0 -{Z0} units box
 create_atoms 1 single 0 0 {Z0} units box
-set atom * diameter {2 * R} density 5910
+set atom * diameter {2 * R} density {material_table().type("NiAl").values["density"]}
 fix temp all sinter/temperature start 1673.15 hold 1
 compute census all sinter/contacts
 variable d equal z[2]-z[1]

@@ -2,13 +2,13 @@
 naming the constant (and the type pair)."""
 import pytest
 
-from harness import MATERIALS, header, run_liggghts
+from harness import header, material_include, material_table, run_liggghts
 
 BODY = """pair_style gran model sinter tangential history
 pair_coeff * *
 create_atoms 1 single 0 0 -1.99e-6 units box
 create_atoms 2 single 0 0 1.99e-6 units box
-set atom * diameter 4e-6 density 5910
+set atom * diameter 4e-6 density {density}
 fix temp all sinter/temperature start 1673.15 hold 1
 fix integr all nve/sphere
 timestep 1e-10
@@ -17,8 +17,8 @@ run 1
 
 
 def script(materials_text=None, body=BODY):
-    text = materials_text if materials_text is not None else (MATERIALS / "nial_al2o3.in").read_text()
-    return header() + text + "\n" + body
+    text = materials_text if materials_text is not None else material_include().read_text()
+    return header() + text + "\n" + body.format(density=material_table().type("NiAl").values["density"])
 
 
 def first_error(run):
@@ -32,7 +32,7 @@ def test_valid_parameters_run(tmp_path):
 
 
 @pytest.mark.parametrize("var,value,words", [
-    ("D0_11", "-2.55e-5", ["sinterDiffusionPrefactor", "type pair 1-1", "-2.55e-05"]),
+    ("D0_11", "-1.5e-5", ["sinterDiffusionPrefactor", "type pair 1-1", "-1.5e-05"]),
     ("D0_12", "0", ["sinterDiffusionPrefactor", "type pair 1-2"]),
     ("psi_22", "190", ["sinterDihedralAngle", "type pair 2-2", "190"]),
     ("psi_11", "0", ["sinterDihedralAngle", "type pair 1-1"]),
@@ -42,7 +42,7 @@ def test_valid_parameters_run(tmp_path):
     ("Omega_11", "-1e-29", ["sinterAtomicVolume", "type pair 1-1"]),
     ("delta_22", "0", ["sinterBoundaryWidth", "type pair 2-2"]),
     ("gamma_11", "-1", ["sinterSurfaceEnergy", "type pair 1-1"]),
-    ("dH_22", "-389e3", ["sinterActivationEnthalpy", "type pair 2-2"]),
+    ("dH_22", "-1e3", ["sinterActivationEnthalpy", "type pair 2-2"]),
     ("neck_floor", "0", ["sinterNeckFloor"]),
 ])
 def test_out_of_range(tmp_path, var, value, words):
@@ -53,7 +53,7 @@ def test_out_of_range(tmp_path, var, value, words):
 
 
 def test_missing_parameter(tmp_path):
-    text = (MATERIALS / "nial_al2o3.in").read_text()
+    text = material_include().read_text()
     start = text.index("fix s_D0 ")
     end = text.index("fix s_dH ")
     run = run_liggghts(script(text[:start] + text[end:]), tmp_path, expect_fail=True)
@@ -61,7 +61,7 @@ def test_missing_parameter(tmp_path):
 
 
 def test_asymmetric_parameter(tmp_path):
-    text = (MATERIALS / "nial_al2o3.in").read_text()
+    text = material_include().read_text()
     text = text.replace("${D0_11} ${D0_12} ${D0_11}  ${D0_12} ${D0_22}", "${D0_11} 1e-2 ${D0_11}  ${D0_12} ${D0_22}")
     run = run_liggghts(script(text), tmp_path, expect_fail=True)
     line = first_error(run)

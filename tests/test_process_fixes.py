@@ -5,10 +5,11 @@ import re
 import numpy as np
 import pytest
 
-from harness import materials, preamble, run_liggghts
+from harness import material_table, materials, preamble, run_liggghts
 
-RHO_NIAL, RHO_AL2O3 = 5910.0, 3970.0
-ALPHA_NIAL, ALPHA_AL2O3 = 11.5e-6, 7.4e-6
+TABLE = material_table()       # examples/materials/nial_al2o3.toml: types 1 NiAl, 2 Al2O3, 3 wall
+RHO_NIAL, RHO_AL2O3 = (TABLE.type(n).values["density"] for n in ("NiAl", "Al2O3"))
+ALPHA_NIAL, ALPHA_AL2O3 = (TABLE.type(n).values["expansion"] for n in ("NiAl", "Al2O3"))
 A = 4e-6          # lattice spacing [m]
 R = 1.9e-6        # particle radius at 20 degC [m]: spheres do not touch
 
@@ -57,7 +58,7 @@ def test_density_eq15_eq16_on_lattice(tmp_path, T_celsius):
     assert row["rho[4]"] == pytest.approx(V_box, rel=1e-12)
     assert row["rho[5]"] == pytest.approx(v0 * (100 * g1 ** 3 + 25 * g2 ** 3), rel=1e-12)
     if T_celsius == 20.0:
-        assert row["rho[2]"] == pytest.approx(5522.0, rel=1e-12)             # 0.8*5910 + 0.2*3970
+        assert row["rho[2]"] == pytest.approx(0.8 * RHO_NIAL + 0.2 * RHO_AL2O3, rel=1e-12)
         assert row["rho[1]"] == pytest.approx(math.pi / 6 * (2 * R / A) ** 3, rel=1e-12)
 
 
@@ -130,10 +131,12 @@ run {int(round(BREAKS[-1] / dt))}
     ("fix press all sinter/press start 0 ramp 30e6 time 1e-6 rate_max 1e3 gain -1", ["gain must be > 0"]),
     ("fix press all sinter/press start 0 ramp 30e6 time 1e-6 rate_max 1e3 servo 1", ["unknown or incomplete keyword 'servo'"]),
     ("fix press all sinter/press start 0 hold 1e-6 rate_max 1e3", ["zero throughout", "pressure_scale"]),
-    ("compute rho2 all sinter/density nofix density 5910 3970 0", ["'nofix' is not the ID of a fix sinter/temperature"]),
-    ("compute rho2 all sinter/density temp density 5910 -3970 0", ["density of type 2", "-3970"]),
-    ("compute rho2 all sinter/density temp density 5910 3970", ["one density per atom type"]),
-    ("compute rho2 all sinter/density temp density 5910 3970 0 volume v_nothere", ["volume variable 'nothere'"]),
+    (f"compute rho2 all sinter/density nofix density {RHO_NIAL:g} {RHO_AL2O3:g} 0",
+     ["'nofix' is not the ID of a fix sinter/temperature"]),
+    (f"compute rho2 all sinter/density temp density {RHO_NIAL:g} -{RHO_AL2O3:g} 0", ["density of type 2", f"-{RHO_AL2O3:g}"]),
+    (f"compute rho2 all sinter/density temp density {RHO_NIAL:g} {RHO_AL2O3:g}", ["one density per atom type"]),
+    (f"compute rho2 all sinter/density temp density {RHO_NIAL:g} {RHO_AL2O3:g} 0 volume v_nothere",
+     ["volume variable 'nothere'"]),
 ])
 def test_process_fix_input_errors(tmp_path, line, words):
     script = lattice_script(293.15).replace("run 0\n", line + "\nthermo_style custom step c_rho\nrun 0\n")
@@ -191,8 +194,8 @@ neigh_modify delay 0 every 1 check no
 pair_coeff * *
 create_atoms 1 single 0 0 -2.4e-6 units box
 create_atoms 2 single 0 0 2.5e-6 units box
-set atom 1 diameter 8e-6 density 5910
-set atom 2 diameter 3e-6 density 3970
+set atom 1 diameter 8e-6 density {RHO_NIAL}
+set atom 2 diameter 3e-6 density {RHO_AL2O3}
 fix temp all sinter/temperature start 293.15 hold 1
 fix integr all nve/sphere
 fix press all sinter/press start 0 hold 1e-6 ramp 1e6 time 1e-6 rate_max 1e3 pressure_scale 1e6

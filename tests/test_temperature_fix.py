@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import liggghts_sinter
-from harness import header, materials, run_liggghts
+from harness import header, material_table, materials, run_liggghts
 
 # start 293.15 | heat 0.5 K/s | hold 600 s | cool in 400 s | reheat 2 K/s | cool 1.5 K/s
 PROGRAM = ("start 293.15 ramp 1673.15 rate 0.5 hold 600 ramp 1273.15 time 400 "
@@ -26,9 +26,10 @@ PROGRAM_FILE = """# liggghts-sinter temperature program: time_s temperature_K
 3860   1473.15
 4646.666666666667 293.15
 """
-ALPHA = {1: 11.5e-6, 2: 7.4e-6, 3: 0.0}   # 1/K: NiAl, Al2O3, wall type
-EXPANSION = "expansion 11.5e-6 7.4e-6 0"
-RHO = 5910.0
+TABLE = material_table()                  # types 1 NiAl, 2 Al2O3, 3 wall
+ALPHA = dict(enumerate(TABLE.per_type("expansion"), start=1))   # 1/K, 0 for the wall type
+EXPANSION = "expansion " + " ".join(f"{a!r}" for a in ALPHA.values())
+RHO = TABLE.type("NiAl").values["density"]
 # (type, x, radius) of free, well separated particles
 ATOMS = ((1, -6e-6, 2e-6), (2, 0.0, 1.5e-6), (3, 6e-6, 1e-6))
 

@@ -5,8 +5,12 @@ from dataclasses import dataclass
 
 import pandas as pd
 
-from harness import header, materials, run_liggghts
+from harness import header, material_table, materials, run_liggghts
 from liggghts_sinter.pair_history import read_pair_history
+
+
+MASS_SCALE = 1e10       # keeps 1e-5 s steps stable (time/mass scaling, A9)
+NIAL_DENSITY = material_table().type("NiAl").values["density"]
 
 
 @dataclass
@@ -15,7 +19,7 @@ class TwoParticle:
     type2: int = 1
     r1: float = 2e-6
     r2: float = 2e-6
-    density: float = 5.91e13          # mass-scaled NiAl (x1e10): keeps 1e-5 s steps stable
+    density: float = NIAL_DENSITY * MASS_SCALE    # both particles (the law's masses are m_eff)
     u0_ratio: float = 2e-3            # initial overlap / r_min
     program: str = "start 1673.15 hold 1e9"
     expansion: str = ""

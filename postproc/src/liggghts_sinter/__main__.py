@@ -110,6 +110,21 @@ def _sizes(args) -> int:
     return 0
 
 
+def _materials_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("table", metavar="FILE.toml", help="material table (e.g. examples/materials/nial_al2o3.toml)")
+    p.add_argument("--out", required=True, metavar="FILE.in", help="LIGGGHTS include to write")
+
+
+def _materials(args) -> int:
+    from .materials import write_include
+    try:
+        table = write_include(args.table, args.out)
+    except (ValueError, OSError) as exc:
+        return _fail(exc)
+    print(f"{args.out}: {table.ntypes} atom types ({', '.join(t.name for t in table.types)}) from {args.table}")
+    return 0
+
+
 # --- cycle runs: report, fig, compare, vtk ------------------------------------------------------
 
 def _fail(exc) -> int:
@@ -292,7 +307,7 @@ def _vtk(args) -> int:
 SUBCOMMANDS = {"generate": (_generate_arguments, _generate), "pair": (_pair_arguments, _pair),
                "sizes": (_sizes_arguments, _sizes), "report": (_report_arguments, _report),
                "fig": (_fig_arguments, _fig), "compare": (_compare_arguments, _compare),
-               "vtk": (_vtk_arguments, _vtk)}
+               "vtk": (_vtk_arguments, _vtk), "materials": (_materials_arguments, _materials)}
 
 
 def main(argv=None) -> int:
