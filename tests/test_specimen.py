@@ -80,7 +80,8 @@ def test_size_file_input(tmp_path):
     measured = np.round(rng.uniform(1.25, 5.0, 300), 4)
     path = tmp_path / "al2o3.txt"
     path.write_text("# Al2O3 diameters [um]\n" + "\n".join(map(str, measured)) + "\n")
-    phases = [sp.TABLE1_PHASES[0], dict(type=2, name="Al2O3", density=3970.0, E=404e9, nu=0.232, file=str(path))]
+    al2o3 = {k: v for k, v in PHASES["Al2O3"].items() if k in ("type", "name", *sp.MATERIAL_CONSTANTS)}
+    phases = [PHASES["NiAl"], dict(al2o3, file=str(path))]
     df = sp.generate_sizes(phases, seed=2)
     np.testing.assert_array_equal(df[df.type == 2].diameter_um.to_numpy(), measured)
     assert (df.type == 1).sum() == 1751
@@ -131,13 +132,14 @@ def test_loose_packing_full_specimen_no_overlap(tmp_path):
     gap = np.linalg.norm(dx, axis=1) - (d[pairs[:, 0]] + d[pairs[:, 1]]) / 2
     assert len(pairs) > 1000 and gap.min() >= 0
     # the data file carries exactly these atoms; mass_scale multiplies the densities
-    sp.write_data(tmp_path / "x.data", L, pos, d, df.type.to_numpy(), {1: 5910.0, 2: 3970.0}, mass_scale=100)
+    rho = {p["type"]: p["density"] for p in sp.TABLE1_PHASES}
+    sp.write_data(tmp_path / "x.data", L, pos, d, df.type.to_numpy(), rho, mass_scale=100)
     text = (tmp_path / "x.data").read_text().splitlines()
     assert "4952 atoms" in text and "3 atom types" in text and f"0 {L:.17g} zlo zhi" in text
     atoms = np.loadtxt(text[text.index("Atoms") + 2:])
     np.testing.assert_array_equal(atoms[:, 0], np.arange(1, 4953))
     np.testing.assert_array_equal(atoms[:, 2], d)
-    np.testing.assert_array_equal(atoms[:, 3], np.where(df.type == 1, 591000.0, 397000.0))
+    np.testing.assert_array_equal(atoms[:, 3], np.where(df.type == 1, 100 * rho[1], 100 * rho[2]))
     np.testing.assert_array_equal(atoms[:, 4:], pos)
 
 
@@ -201,7 +203,8 @@ def test_script_defaults_follow_the_python_rules(tmp_path):
     assert default["phi"] == 0.60
     assert re.search(r"^variable mu_pp +index 0", text, re.M)      # frictionless generation
     assert text.index("variable mu_pp") < text.index("include ${matfile}")
-    assert sp.rayleigh_time(1.25e-6, 3970, 404e9, 0.232) == pytest.approx(3.34e-10, rel=0.01)
+    al2o3 = PHASES["Al2O3"]           # the documented default: smallest Al2O3 particle of Table 1
+    assert sp.rayleigh_time(al2o3["min"] * 1e-6, al2o3["density"], al2o3["E"], al2o3["nu"]) == pytest.approx(3.34e-10, rel=0.01)
 
 
 # --- (e) LIGGGHTS compaction end to end -----------------------------------------------------------

@@ -22,24 +22,32 @@ def _generate_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--ncell", type=int, default=3, help="sub-cells per edge for the uniformity check")
     p.add_argument("--contact-gap", type=float, default=0.01,
                    help="contacts for the fabric: gap < this x (ri + rj) (0: overlapping pairs only)")
-    p.add_argument("--phases", default="1,2", metavar="TYPES",
-                   help="phases to include, by type: 1 NiAl, 2 Al2O3 (default 1,2 = the composite; "
-                        "1 or 2 = a pure powder with that phase's Table 1 statistics and count)")
+    p.add_argument("--materials", metavar="FILE.toml", help="material table (default examples/materials/nial_al2o3.toml); "
+                   "its particle types named like a Table 1 phase (NiAl, Al2O3) are the phases")
+    p.add_argument("--phases", metavar="TYPES",
+                   help="phases to include, by type, e.g. 1,2 (default: every Table 1 phase of the table, for "
+                        "nial_al2o3.toml 1 NiAl, 2 Al2O3 = the composite; one type = a pure powder with that "
+                        "phase's Table 1 statistics and count)")
     p.add_argument("--size-file", action="append", default=[], metavar="TYPE=PATH",
                    help="measured diameters [um] for a phase (1 NiAl, 2 Al2O3) instead of Table 1")
 
 
 def _generate(args) -> int:
-    from . import specimen
+    from . import materials, specimen
+    table_path = args.materials or materials.DEFAULT_TABLE
     try:
-        wanted = [int(t) for t in args.phases.split(",")]
+        all_phases = specimen.table1_phases(materials.load(table_path))
+    except ValueError as exc:
+        return _fail(exc)
+    known = [p["type"] for p in all_phases]
+    try:
+        wanted = [int(t) for t in args.phases.split(",")] if args.phases else known
     except ValueError:
         wanted = []
-    known = [p["type"] for p in specimen.TABLE1_PHASES]
     if not wanted or any(t not in known for t in wanted) or len(set(wanted)) != len(wanted):
         print(f"ERROR: --phases {args.phases}: give distinct types from {known}, comma-separated", file=sys.stderr)
         return 2
-    phases = [dict(p) for p in specimen.TABLE1_PHASES if p["type"] in wanted]
+    phases = [dict(p) for p in all_phases if p["type"] in wanted]
     if len(phases) == 1:
         phases[0]["volume_fraction"] = 1.0     # a pure powder
     for item in args.size_file:
@@ -51,7 +59,7 @@ def _generate(args) -> int:
     try:
         res = specimen.generate(args.out, phases, scale=args.scale, seed=args.seed, phi_loose=args.phi_loose,
                                 phi=args.phi, mass_scale=args.mass_scale, compact=args.compact,
-                                nprocs=args.np, ncell=args.ncell, gap=args.contact_gap)
+                                nprocs=args.np, ncell=args.ncell, gap=args.contact_gap, material_table=table_path)
     except (ValueError, RuntimeError, OSError) as exc:
         print(f"ERROR: {exc}", file=sys.stderr)
         return 2

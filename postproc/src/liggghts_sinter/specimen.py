@@ -32,14 +32,27 @@ import pandas as pd
 from scipy import optimize
 from scipy.special import ndtr, ndtri
 
-# Table 1 (sizes: diameters in um), densities of Table 2 [kg/m^3], E and nu as in
-# examples/materials/nial_al2o3.in (only used for the time step).
-TABLE1_PHASES = (
-    dict(type=1, name="NiAl", density=5910.0, E=183e9, nu=0.34, volume_fraction=0.80,
-         mean=3.97, std=2.50, min=1.50, max=18.61, count=1751),
-    dict(type=2, name="Al2O3", density=3970.0, E=404e9, nu=0.232, volume_fraction=0.20,
-         mean=2.48, std=0.89, min=1.25, max=5.88, count=3201),
-)
+from . import materials
+
+# Table 1: the powders of the paper's specimen, by phase name (sizes: diameters in um; volume
+# fractions of the composite). Specimen data, not material constants: those (density, E, nu)
+# come from the material table (examples/materials/*.toml) of the type with the same name.
+TABLE1_SIZES = {
+    "NiAl": dict(volume_fraction=0.80, mean=3.97, std=2.50, min=1.50, max=18.61, count=1751),
+    "Al2O3": dict(volume_fraction=0.20, mean=2.48, std=0.89, min=1.25, max=5.88, count=3201),
+}
+MATERIAL_CONSTANTS = ("density", "E", "nu")    # what the generator needs (masses, time step)
+
+
+def table1_phases(table: materials.MaterialTable | None = None) -> tuple[dict, ...]:
+    """The Table 1 phases among the particle types of a material table (default
+    examples/materials/nial_al2o3.toml): dicts with type, name, density, E, nu and the sizes."""
+    table = table if table is not None else materials.load(materials.DEFAULT_TABLE)
+    return tuple(dict(type=t.id, name=t.name, **{k: t.values[k] for k in MATERIAL_CONSTANTS}, **TABLE1_SIZES[t.name])
+                 for t in table.particle_types if t.name in TABLE1_SIZES)
+
+
+TABLE1_PHASES = table1_phases()
 TABLE1_MIXTURE = dict(mean=3.01, std=1.80, min=1.25, max=18.61, count=4952)
 STATS_TOL = 0.03        # realised mean/std vs target, relative
 VOLUME_TOL = 0.01       # realised volume fraction vs target, absolute (0.80 +- 0.01)
@@ -370,9 +383,8 @@ def random_mixture_spread(volumes, is_ceramic, ncell: int = 3, repeats: int = 20
 
 # --- the whole procedure -----------------------------------------------------------------------
 
-REPO = Path(__file__).resolve().parents[3]     # postproc/src/postproc/ -> repository (editable install)
+REPO = Path(__file__).resolve().parents[3]     # postproc/src/liggghts_sinter/ -> repository (editable install)
 GENERATE_SCRIPT = REPO / "examples" / "specimen" / "in.generate"
-MATERIAL_FILE = REPO / "examples" / "materials" / "nial_al2o3.in"
 DAMPING_STEPS = 200     # m(mean diameter) / gamma in time steps (fix viscous), see in.generate
 VTOL = 1e-4             # relaxation: r.m.s. velocity [m/s] at mass_scale 1 (/ sqrt(mass_scale))
 CONTACT_GAP = 0.01      # contact: gap < CONTACT_GAP (r_i + r_j), see analyse_specimen
@@ -382,7 +394,7 @@ BAND_SIGMAS = 3.0       # uniformity: every cell within mean +- this x the rando
 
 
 def make_loose(out_dir, phases=TABLE1_PHASES, scale: float = 1.0, seed: int = 1, phi_loose: float = 0.3,
-               mass_scale: float = 1.0, phi: float = 0.60) -> dict:
+               mass_scale: float = 1.0, phi: float = 0.60, ntypes: int = 3) -> dict:
     """Sizes + loose packing: writes out_dir/loose.data and out_dir/sizes.csv (id, type,
     diameter_um). Returns dict(sizes, box, positions, dt, gamma, vtol): the time step (0.15 x
     the smallest Rayleigh time), fix viscous coefficient (DAMPING_STEPS rule) and relaxation
@@ -399,7 +411,7 @@ def make_loose(out_dir, phases=TABLE1_PHASES, scale: float = 1.0, seed: int = 1,
     rng = np.random.default_rng([seed, 1])          # placement: own stream, still seed-determined
     L, pos = loose_packing(d, sizes.type.to_numpy(), phi_loose, rng)
     rho = {p["type"]: p["density"] for p in phases}
-    write_data(out / "loose.data", L, pos, d, sizes.type.to_numpy(), rho, mass_scale=mass_scale)
+    write_data(out / "loose.data", L, pos, d, sizes.type.to_numpy(), rho, ntypes=ntypes, mass_scale=mass_scale)
     sizes[["id", "type", "diameter_um"]].to_csv(out / "sizes.csv", index=False)
     dt = time_step(sizes, phases, mass_scale)
     rho_mean = np.average([rho[t] for t in sizes.type], weights=d ** 3) * mass_scale
@@ -408,18 +420,19 @@ def make_loose(out_dir, phases=TABLE1_PHASES, scale: float = 1.0, seed: int = 1,
 
 
 def run_generate(out_dir, phi: float = 0.60, nprocs: int = 1, variables: dict | None = None,
-                 timeout: float | None = None):
+                 timeout: float | None = None, material_table=materials.DEFAULT_TABLE):
     """Run examples/specimen/in.generate on out_dir/loose.data (LIGGGHTS binary from env
-    LIGGGHTS_BIN, default build/bin/liggghts; mpirun if nprocs > 1); writes
-    out_dir/dense.{restart,data,dump} and out_dir/log.liggghts. ``variables``: further -var
-    values (dt, gamma, vtol, ncompact, ...). Returns the subprocess result; RuntimeError if
-    the run fails."""
+    LIGGGHTS_BIN, default build/bin/liggghts; mpirun if nprocs > 1) with the include of
+    ``material_table``, written to out_dir/materials.in; writes out_dir/dense.{restart,data,dump}
+    and out_dir/log.liggghts. ``variables``: further -var values (dt, gamma, vtol, ncompact,
+    ...). Returns the subprocess result; RuntimeError if the run fails."""
     import os
     import shutil
     import subprocess
     out = Path(out_dir).resolve()
     binary = os.environ.get("LIGGGHTS_BIN", str(REPO / "build" / "bin" / "liggghts"))
-    v = {"data": out / "loose.data", "out": out / "dense", "phi": phi, "matfile": MATERIAL_FILE}
+    materials.write_include(material_table, out / "materials.in")
+    v = {"data": out / "loose.data", "out": out / "dense", "phi": phi, "matfile": out / "materials.in"}
     v.update(variables or {})
     cmd = [binary, "-in", str(GENERATE_SCRIPT), "-log", str(out / "log.liggghts"), "-echo", "none"]
     for k, x in v.items():
@@ -491,17 +504,22 @@ def analyse_specimen(dump_path, box=None, ncell: int = 3, ceramic_type: int = 2,
                 cell_fractions=[float(f) for f in uni["fractions"]])
 
 
-def generate(out_dir, phases=TABLE1_PHASES, scale: float = 1.0, seed: int = 1, phi_loose: float = 0.3,
+def generate(out_dir, phases=None, scale: float = 1.0, seed: int = 1, phi_loose: float = 0.3,
              phi: float = 0.60, mass_scale: float = 1.0, compact: bool = True, nprocs: int = 1,
-             ncell: int = 3, gap: float = CONTACT_GAP, variables: dict | None = None, log=print) -> dict:
+             ncell: int = 3, gap: float = CONTACT_GAP, variables: dict | None = None, log=print,
+             material_table=materials.DEFAULT_TABLE) -> dict:
     """The procedure of Sec. 3.1: sizes and loose packing (:func:`make_loose`), then with
     ``compact`` the LIGGGHTS compaction (:func:`run_generate`) and :func:`analyse_specimen`.
-    Writes out_dir/checks.json and returns its content (statistics, timings, checks, ``ok``)."""
+    ``phases`` default: the Table 1 phases of ``material_table`` (:func:`table1_phases`); the
+    data file has that table's atom types. Writes out_dir/checks.json and returns its content
+    (statistics, timings, checks, ``ok``)."""
     import json
     import time
     out = Path(out_dir)
     t0 = time.perf_counter()
-    loose = make_loose(out, phases, scale, seed, phi_loose, mass_scale, phi)
+    table = materials.load(material_table)
+    phases = table1_phases(table) if phases is None else phases
+    loose = make_loose(out, phases, scale, seed, phi_loose, mass_scale, phi, ntypes=table.ntypes)
     stats = size_statistics(loose["sizes"], phases, scale)
     res = dict(scale=scale, seed=seed, phi_loose=phi_loose, phi=phi, mass_scale=mass_scale,
                particles=len(loose["sizes"]), dt=loose["dt"], gamma=loose["gamma"], vtol=loose["vtol"],
@@ -511,11 +529,8 @@ def generate(out_dir, phases=TABLE1_PHASES, scale: float = 1.0, seed: int = 1, p
     ok = True
     if compact:
         t1 = time.perf_counter()
-        rho = {p["type"]: p["density"] for p in TABLE1_PHASES}    # a pure powder has one of them
-        rho.update({p["type"]: p["density"] for p in phases})
-        v = dict(dt=loose["dt"], gamma=loose["gamma"], vtol=loose["vtol"], rho1=rho[1], rho2=rho[2],
-                 **(variables or {}))
-        proc = run_generate(out, phi, nprocs, v)
+        v = dict(dt=loose["dt"], gamma=loose["gamma"], vtol=loose["vtol"], **(variables or {}))
+        proc = run_generate(out, phi, nprocs, v, material_table=material_table)
         res["time_compact_s"] = time.perf_counter() - t1
         res["relaxed"] = "WARNING: not relaxed" not in proc.stdout
         checks = analyse_specimen(out / "dense.dump", read_data_box(out / "dense.data"), ncell=ncell, gap=gap)
