@@ -4,7 +4,8 @@
 # 1400 degC / 30 min / 30 MPa (examples/hot_press/in.cycle) on NP MPI ranks, and its report.
 #   ./run-example.sh [OUTPUT_DIR]            (default out/hot_press; NP=2, SCALE=1, SEED=1)
 #   NP=2 SCALE=0.3 ./run-example.sh out/small   (a reduced specimen: faster, see README)
-# Extra cycle variables pass through CYCLE_VARS, e.g. CYCLE_VARS="-var Ts 1350".
+# Extra cycle variables pass through CYCLE_VARS, e.g. CYCLE_VARS="-var Ts 1350". The material table
+# is MATERIALS (default examples/materials/nial_al2o3.toml); its include is written to OUT/materials.in.
 set -euo pipefail
 repo=$(cd "$(dirname "$0")" && pwd)
 out=$(realpath -m "${1:-$repo/out/hot_press}")
@@ -12,6 +13,7 @@ np=${NP:-2}
 scale=${SCALE:-1}
 seed=${SEED:-1}
 py=${PYTHON:-python3}
+materials=$(realpath "${MATERIALS:-$repo/examples/materials/nial_al2o3.toml}")
 bash "$repo/scripts/setup.sh"
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 mkdir -p "$out"
@@ -19,16 +21,18 @@ mkdir -p "$out"
 spec="$out/specimen"
 if [ ! -f "$spec/dense.data" ]; then
   echo "== specimen (Table 1, scale $scale, seed $seed) -> $spec"
-  "$py" -m liggghts_sinter generate --out "$spec" --scale "$scale" --seed "$seed" --mass-scale 1e10 --np "$np"
+  "$py" -m liggghts_sinter generate --out "$spec" --scale "$scale" --seed "$seed" --mass-scale 1e10 --np "$np" \
+      --materials "$materials"
 fi
 
 echo "== hot-press cycle on $np rank(s) -> $out (progress: tail -f $out/log.lammps)"
 start=$(date +%s)
 cp "$repo/examples/hot_press/in.cycle" "$out/in.cycle"     # the run reads its own copy (provenance)
+"$py" -m liggghts_sinter materials "$materials" --out "$out/materials.in"    # the include, from the table
 # shellcheck disable=SC2086
 if ! mpirun -np "$np" "$repo/build/bin/liggghts" -in "$out/in.cycle" \
      -var specimen "$spec/dense.data" -var out "$out" \
-     -var matfile "$repo/examples/materials/nial_al2o3.in" ${CYCLE_VARS:-} \
+     -var matfile "$out/materials.in" ${CYCLE_VARS:-} \
      -log none -echo none > "$out/screen.txt" 2>&1; then
   echo "ERROR: the cycle run failed; last lines of $out/screen.txt:" >&2
   grep -m1 "^ERROR" "$out/screen.txt" >&2 || tail -15 "$out/screen.txt" >&2

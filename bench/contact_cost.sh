@@ -9,6 +9,7 @@ work=$(mktemp -d)
 bin=$repo/build/bin/liggghts
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 liggghts-sinter generate --out "$work" --scale "$scale" --seed 2 >/dev/null
+liggghts-sinter materials "$repo/examples/materials/nial_al2o3.toml" --out "$work/materials.in" >/dev/null
 # press the dense specimen to 30 MPa (real masses) so every particle has contacts
 cat > "$work/in.press" <<EOS
 atom_style granular
@@ -20,7 +21,7 @@ units si
 read_data $work/dense.data
 neighbor 5e-7 bin
 neigh_modify delay 0
-include $repo/examples/materials/nial_al2o3.in
+include $work/materials.in
 pair_style gran model sinter tangential history
 pair_coeff * *
 fix temp all sinter/temperature start 293.15 hold 1
@@ -33,7 +34,7 @@ write_data $work/pressed.data
 EOS
 (cd "$work" && "$bin" -in in.press -echo none -log none > press.txt)
 loop() {  # prints the loop time of a run
-  (cd "$repo/bench" && "$bin" -in in.contact_cost -var data "$work/pressed.data" -var n "$steps" "$@" -echo none -log none) \
+  (cd "$repo/bench" && "$bin" -in in.contact_cost -var data "$work/pressed.data" -var matfile "$work/materials.in" -var n "$steps" "$@" -echo none -log none) \
     | awk '/^Loop time/ {print $4}'
 }
 printf "%-34s %s\n" "case" "time / hertz (median of $repeats)"

@@ -15,20 +15,22 @@ import pandas as pd
 import pytest
 
 import liggghts_sinter
-from harness import REPO, liggghts_binary, mpi_env
+from harness import REPO, liggghts_binary, material_include, material_table, mpi_env
 
 CYCLE = REPO / "examples" / "hot_press" / "in.cycle"
 # reduced process: 1100 degC for 5 min, default heating/cooling 20 degC/min, 30 MPa
 PROCESS = {"Ts": 1100, "ts": 5, "p": 30}
 P = 30e6
-T_ON = 683.0            # lowest activation temperature [degC] (NiAl-NiAl, NiAl-Al2O3)
+_TABLE = material_table()
+T_ON = min(_TABLE.pair("Tact", a.id, b.id) for a in _TABLE.particle_types
+           for b in _TABLE.particle_types) - 273.15     # lowest activation temperature [degC]: 683
 
 pytestmark = pytest.mark.slow
 
 
 def run_cycle(specimen: Path, out: Path, timeout: float = 1200, **variables) -> str:
     cmd = [str(liggghts_binary()), "-in", str(CYCLE), "-var", "specimen", str(specimen), "-var", "out", str(out),
-           "-var", "matfile", str(REPO / "examples" / "materials" / "nial_al2o3.in"), "-log", "none", "-echo", "none"]
+           "-var", "matfile", str(material_include()), "-log", "none", "-echo", "none"]
     for k, v in {**PROCESS, **variables}.items():
         cmd += ["-var", k, str(v)]
     proc = subprocess.run(cmd, cwd=out.parent, env=mpi_env(), capture_output=True, text=True, errors="replace",

@@ -32,6 +32,7 @@ class TwoParticle:
     drift: float = 0.0                # common x velocity [m/s] (to cross processor boundaries)
     boundary: str = "f f f"
     box: float = 1e-5
+    system: str = "nial_al2o3"        # examples/materials/SYSTEM.toml
 
     @property
     def u0(self) -> float:
@@ -40,7 +41,8 @@ class TwoParticle:
     def script(self) -> str:
         d = self.r1 + self.r2 - self.u0
         x0 = -0.5 * self.box if self.drift else 0.0
-        s = header(box=self.box, boundary=self.boundary) + materials()
+        s = header(box=self.box, boundary=self.boundary, ntypes=material_table(self.system).ntypes)
+        s += materials(self.system)
         s += f"""pair_style gran model sinter tangential history
 pair_coeff * *
 create_atoms {self.type1} single {x0} 0 {-d / 2} units box

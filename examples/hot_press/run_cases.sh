@@ -41,10 +41,11 @@ for case in "${cases[@]}"; do
   mkdir -p "$run"
   echo "== $case -> $run"
   cp "$repo/examples/hot_press/in.cycle" "$run/in.cycle"    # the run reads its own copy (provenance)
+  "$py" -m liggghts_sinter materials "$repo/examples/materials/nial_al2o3.toml" --out "$run/materials.in"
   # shellcheck disable=SC2086
   if ! mpirun -np "$np" "$repo/build/bin/liggghts" -in "$run/in.cycle" \
        -var specimen "$spec/dense.data" -var out "$run" \
-       -var matfile "$repo/examples/materials/nial_al2o3.in" ${vars[$case]} \
+       -var matfile "$run/materials.in" ${vars[$case]} \
        -log none -echo none > "$run/screen.txt" 2>&1; then
     echo "ERROR: $case failed: $(grep -m1 '^ERROR' "$run/screen.txt" || tail -3 "$run/screen.txt")" >&2
     exit 1
