@@ -256,3 +256,18 @@ def test_alumina_pair_sinters_as_eq_4_to_14(tmp_path):
     assert max(abs(sint.u.to_numpy() / y[0] - 1)) <= 0.01
     assert sint.neck.iloc[-1] > 2 * sint.neck.iloc[0], "the neck hardly grew: the test would not see a wrong law"
     assert a_max == pytest.approx(min(tp.r1, tp.r2) * math.sin(math.radians(127) / 2), rel=1e-12)
+
+
+def test_generator_takes_the_alumina_table(tmp_path):
+    """`liggghts-sinter generate --materials alumina.toml`: an Al2O3 powder (Table 1 sizes of the
+    phase of that name) in a data file with the table's two atom types and its density."""
+    out = tmp_path / "spec"
+    res = subprocess.run([sys.executable, "-m", "liggghts_sinter", "generate", "--out", str(out), "--materials",
+                          str(MATERIALS / "alumina.toml"), "--scale", "0.05", "--no-compact"],
+                         capture_output=True, text=True, timeout=300, env=CLI_ENV)
+    assert res.returncode == 0, res.stderr
+    lines = (out / "loose.data").read_text().splitlines()
+    assert "2 atom types" in lines
+    atoms = [line.split() for line in lines[lines.index("Atoms") + 2:] if line.strip()]
+    assert len(atoms) == round(0.05 * 3201)                   # Table 1: 3201 Al2O3 particles
+    assert {a[1] for a in atoms} == {"1"} and {float(a[3]) for a in atoms} == {3970.0}

@@ -105,7 +105,7 @@ class MaterialTable:
 
     def per_type(self, key: str) -> list[float]:
         """``key`` of every type in type order; walls: 0 for ``expansion`` (they do not expand)."""
-        return [t.values.get(key, 0.0) if t.is_wall and key == "expansion" else t.values[key] for t in self.types]
+        return [0.0 if t.is_wall and key == "expansion" else t.values[key] for t in self.types]
 
     def pair(self, key: str, a, b) -> float:
         """Sintering constant ``key`` (SINTER_KEYS) of the pair of types a, b (ids or names).
@@ -122,10 +122,6 @@ class MaterialTable:
         if key in explicit:
             return explicit[key]
         return _mix(key, ta.values[key], tb.values[key])
-
-    def matrix(self, key: str) -> list[list[float]]:
-        """N x N matrix of a sintering constant (row i, column j: types i + 1, j + 1)."""
-        return [[self.pair(key, a.id, b.id) for b in self.types] for a in self.types]
 
     def contact_value(self, key: str, a, b) -> float:
         """Restitution or friction of the pair a, b: its [pairs] entry, else [contact] (friction:
@@ -160,10 +156,14 @@ def _number(path, section: str, key: str, value, check=None, allowed: str = "", 
     return x
 
 
-def _keys(path, section: str, table, allowed, required=()) -> None:
+def _table(path, section: str, table) -> dict:
     if not isinstance(table, dict):
         raise ValueError(f"{path}: [{section}] must be a table of keys")
-    for k in table:
+    return table
+
+
+def _keys(path, section: str, table, allowed, required=()) -> None:
+    for k in _table(path, section, table):
         if k not in allowed:
             raise ValueError(f"{path}: [{section}] unknown key {k!r} (known: {', '.join(allowed)})")
     for k in required:
@@ -219,14 +219,15 @@ def load(path) -> MaterialTable:
     contact = {k: _check(path, "contact", k, v) for k, v in data["contact"].items()}
 
     types = []
-    if not isinstance(data["types"], dict) or not data["types"]:
+    if not _table(path, "types", data["types"]):
         raise ValueError(f"{path}: [types] needs at least one [types.NAME] table")
     for name, entry in data["types"].items():
         section = f"types.{name}"
         if not NAME_PATTERN.match(name):
             raise ValueError(f"{path}: [{section}] type name must be letters, digits, underscores, "
                              "starting with a letter (it names LIGGGHTS variables)")
-        kind = entry.get("kind", "particle") if isinstance(entry, dict) else None
+        _keys(path, section, entry, ("id", "kind", *PARTICLE_KEYS))
+        kind = entry.get("kind", "particle")
         if kind not in ("particle", "wall"):
             raise ValueError(f"{path}: [{section}] kind = {kind!r}: must be 'particle' or 'wall'")
         keys = WALL_KEYS if kind == "wall" else PARTICLE_KEYS
@@ -247,7 +248,7 @@ def load(path) -> MaterialTable:
     by_name = {t.name: t for t in types}
 
     pairs = {}
-    for label, entry in (data.get("pairs") or {}).items():
+    for label, entry in _table(path, "pairs", data.get("pairs", {})).items():
         section = f"pairs.{label}"
         names = label.split("-")
         if len(names) != 2:
