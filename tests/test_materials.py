@@ -177,6 +177,25 @@ def test_malformed_table_gives_one_error_line(tmp_path, edit, words):
     assert not out.exists() and res.stdout == ""
 
 
+@pytest.mark.parametrize("section,ref,words", [
+    ("types.Al2O3", "missing.toml", ["cannot read", "missing.toml"]),
+    ("types.Al2O3", "alumina.toml", ["no cycles"]),
+    ("types.ZrO2", "nial_al2o3.toml", ["has no [types.ZrO2]"]),
+])
+def test_bad_from_reference(tmp_path, section, ref, words):
+    """`from = FILE` takes the keys a section leaves out from another table; a file that is
+    missing, refers back, or lacks the section is one ERROR line naming this file and section."""
+    (tmp_path / "nial_al2o3.toml").write_text(NIAL_TABLE.read_text())
+    text = (MATERIALS / "alumina.toml").read_text().replace(
+        '[types.Al2O3]\nfrom = "nial_al2o3.toml"', f'[{section}]\nfrom = "{ref}"')
+    res, src, out = include_of(tmp_path, text, "alumina")
+    lines = res.stderr.splitlines()
+    assert res.returncode == 2 and len(lines) == 1, res.stderr
+    assert lines[0].startswith(f"ERROR: {src}: [{section}] from = '{ref}': ")
+    for w in words:
+        assert w in lines[0], f"{w!r} not in {lines[0]!r}"
+
+
 def test_missing_table_file(tmp_path):
     res = subprocess.run([sys.executable, "-m", "liggghts_sinter", "materials", str(tmp_path / "nope.toml"),
                           "--out", str(tmp_path / "x.in")], capture_output=True, text=True, timeout=60, env=CLI_ENV)
@@ -223,10 +242,13 @@ def test_include_runs_in_liggghts_with_overrides(tmp_path):
 
 def test_alumina_is_one_new_file(tmp_path):
     """examples/materials/alumina.toml: two atom types, the Table 2 Al2O3 values of the composite's
-    table (A24), and a LIGGGHTS run with it."""
+    table (A24, taken from it with `from`, typed once), and a LIGGGHTS run with it."""
     alumina, composite = material_table("alumina"), material_table()
     assert [t.name for t in alumina.types] == ["Al2O3", "wall"] and alumina.type("wall").is_wall
     assert alumina.type("Al2O3").values == composite.type("Al2O3").values
+    assert alumina.type("wall").values == composite.type("wall").values and alumina.contact == composite.contact
+    assert alumina.mixing == "none" and alumina.neck_floor == composite.neck_floor
+    assert "9.751" not in (MATERIALS / "alumina.toml").read_text()      # typed once, in nial_al2o3.toml
     fixes, variables = expand_include(material_include("alumina").read_text())
     assert fixes["sinterDiffusionPrefactor"] == [9.751] * 4 and fixes["sinterDihedralAngle"] == [127.0] * 4
     assert fixes["coefficientFriction"] == [0.3, 0.1, 0.1, 0.1]

@@ -13,6 +13,9 @@ Format (docs/styles.md, "Material constants")::
                  particles also expansion and their like pair's Omega D0 dH delta gamma psi Tact drive
     [pairs.A-B]  any of Omega D0 dH delta gamma psi Tact drive, restitution, friction
 
+[sintering], [contact] and [types.NAME] may take the keys they leave out from the same section
+of another table: ``from = "OTHER.toml"`` (path relative to the table).
+
 The include defines, as ``index`` variables so that ``-var NAME VALUE`` on the command line (or a
 definition before the include) overrides them: ``E_NAME nu_NAME`` per type; ``e_rest mu_pp mu_pw``
 (and ``e_IJ mu_IJ`` for pairs with their own entry); ``KEY_IJ`` (I <= J particle types, e.g.
@@ -192,15 +195,50 @@ def _check(path, section: str, key: str, value) -> float:
     return int(x) if key == "drive" else x
 
 
-def load(path) -> MaterialTable:
-    """Read and validate a material table; ValueError ``FILE: [section] key: problem`` otherwise."""
-    path = Path(path)
+def _read(path: Path) -> dict:
     try:
-        data = tomllib.loads(path.read_text())
+        return tomllib.loads(path.read_text())
     except OSError as exc:
         raise ValueError(f"{path}: cannot read the material table ({exc.strerror or exc})") from None
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"{path}: not valid TOML: {exc}") from None
+
+
+def _resolve_from(path: Path, data: dict, seen: tuple) -> dict:
+    """Sections [sintering], [contact] and [types.NAME] may say ``from = "OTHER.toml"`` (relative
+    to this file): the keys they do not give come from the same section of that table (which
+    must itself be valid), so a constant shared by two systems is typed once."""
+    def base(section: str, table: dict, lookup) -> dict:
+        if not isinstance(table, dict) or "from" not in table:
+            return table
+        ref = table["from"]
+        src = path.parent / ref if isinstance(ref, str) else None
+        if src is None or src.resolve() in seen:
+            raise ValueError(f"{path}: [{section}] from = {ref!r}: must name another table (no cycles)")
+        try:
+            load(src, seen)
+        except ValueError as exc:
+            raise ValueError(f"{path}: [{section}] from = {ref!r}: {exc}") from None
+        other = lookup(_resolve_from(src, _read(src), seen + (src.resolve(),)))
+        if other is None:
+            raise ValueError(f"{path}: [{section}] from = {ref!r}: {src} has no [{section}]")
+        return {**other, **{k: v for k, v in table.items() if k != "from"}}
+
+    out = dict(data)
+    for name in ("sintering", "contact"):
+        if name in out:
+            out[name] = base(name, out[name], lambda d, n=name: d.get(n))
+    if isinstance(out.get("types"), dict):
+        out["types"] = {n: base(f"types.{n}", t, lambda d, n=n: d.get("types", {}).get(n))
+                        for n, t in out["types"].items()}
+    return out
+
+
+def load(path, _seen: tuple = ()) -> MaterialTable:
+    """Read and validate a material table; ValueError ``FILE: [section] key: problem`` otherwise."""
+    path = Path(path)
+    seen = _seen + (path.resolve(),)
+    data = _resolve_from(path, _read(path), seen)
     for section in data:
         if section not in ("sintering", "contact", "types", "pairs"):
             raise ValueError(f"{path}: unknown section [{section}] (known: sintering, contact, types, pairs)")
