@@ -5,12 +5,16 @@ from dataclasses import dataclass
 
 import pandas as pd
 
-from harness import header, materials, run_liggghts
+from harness import header, material_table, materials, run_liggghts
 from liggghts_sinter.pair_history import CONTACT_COLUMNS, read_pair_history
 
 # `dump local` of every column of `compute pair/gran/local id history` (contact_layout.json)
 CONTACT_DUMP_COLUMNS = " ".join(f"c_cpgl[{k}]" for k in range(1, len(CONTACT_COLUMNS) + 1))
 CONTACT_DUMP_FORMAT = " ".join(["%.16g"] * len(CONTACT_COLUMNS))
+
+
+MASS_SCALE = 1e10       # keeps 1e-5 s steps stable (time/mass scaling, A9)
+NIAL_DENSITY = material_table().type("NiAl").values["density"]
 
 
 @dataclass
@@ -19,7 +23,7 @@ class TwoParticle:
     type2: int = 1
     r1: float = 2e-6
     r2: float = 2e-6
-    density: float = 5.91e13          # mass-scaled NiAl (x1e10): keeps 1e-5 s steps stable
+    density: float = NIAL_DENSITY * MASS_SCALE    # both particles (the law's masses are m_eff)
     u0_ratio: float = 2e-3            # initial overlap / r_min
     program: str = "start 1673.15 hold 1e9"
     expansion: str = ""
@@ -32,6 +36,7 @@ class TwoParticle:
     drift: float = 0.0                # common x velocity [m/s] (to cross processor boundaries)
     boundary: str = "f f f"
     box: float = 1e-5
+    system: str = "nial_al2o3"        # examples/materials/SYSTEM.toml
 
     @property
     def u0(self) -> float:
@@ -40,7 +45,8 @@ class TwoParticle:
     def script(self) -> str:
         d = self.r1 + self.r2 - self.u0
         x0 = -0.5 * self.box if self.drift else 0.0
-        s = header(box=self.box, boundary=self.boundary) + materials()
+        s = header(box=self.box, boundary=self.boundary, ntypes=material_table(self.system).ntypes)
+        s += materials(self.system)
         s += f"""pair_style gran model sinter tangential history
 pair_coeff * *
 create_atoms {self.type1} single {x0} 0 {-d / 2} units box
