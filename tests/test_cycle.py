@@ -15,7 +15,7 @@ import pandas as pd
 import pytest
 
 import liggghts_sinter
-from harness import REPO, liggghts_binary, mpi_env
+from harness import MATERIALS, REPO, liggghts_binary, mpi_env
 
 CYCLE = REPO / "examples" / "hot_press" / "in.cycle"
 # reduced process: 1100 degC for 5 min, default heating/cooling 20 degC/min, 30 MPa
@@ -55,7 +55,8 @@ def residual_stress(stdout: str) -> dict:
 def specimen(tmp_path_factory) -> Path:
     from liggghts_sinter import specimen as spec
     out = tmp_path_factory.mktemp("specimen")
-    res = spec.generate(out, scale=0.1, seed=4, mass_scale=1e10)
+    res = spec.generate(out, scale=0.1, seed=4, mass_scale=1e10, matfile=MATERIALS / "nial_al2o3.in",
+                        liggghts=liggghts_binary())
     assert res["ok"]
     return out
 
@@ -169,7 +170,7 @@ def test_report_figures_and_vtk_on_the_real_cycle(cycle, tmp_path):
     # thermo contact census (compute sinter/contacts) against the contact dump at the last snapshot
     step, _, atoms, contacts = cyc.read_snapshot(out)
     row = series.set_index("step").loc[step]
-    from liggghts_sinter import micromechanics as mm
+    from liggghts_sinter.compute import micromechanics as mm
     counts = mm.contact_counts(contacts, atoms.set_index("id").type)
     assert counts["NiAl-NiAl"] == row.n_11 and counts["NiAl-Al2O3"] == row.n_12 and counts["Al2O3-Al2O3"] == row.n_22
     assert cli(["vtk", str(out), "--last", "--out", str(tmp_path / "vtk")]) == 0

@@ -1,4 +1,4 @@
-"""Cycle-run post-processing (liggghts_sinter.cycle, liggghts_sinter.cycle_figures): a hand-built run folder in the
+"""Cycle-run post-processing (liggghts_sinter.cycle, .compute.statistics, .plotting.cycle_figures): a hand-built run folder in the
 cycle output contract (log.lammps, particles.dump, contacts.dump) with known answers.
 
 :func:`write_cycle_run` is also used by test_report.py and test_vtk_export.py.
@@ -10,9 +10,11 @@ import pandas as pd
 import pytest
 
 from liggghts_sinter import cycle
-from liggghts_sinter import cycle_figures as cf
+from liggghts_sinter import readers
+from liggghts_sinter.compute import statistics as stats
+from liggghts_sinter.plotting import cycle_figures as cf
 from liggghts_sinter.__main__ import main as cli
-from liggghts_sinter.figures import write_figure
+from liggghts_sinter.plotting.common import write_figure
 from liggghts_sinter.readers import ReadError
 
 THERMO_HEADER = ("Step v_stage v_time v_T_C v_p_set v_p_zz v_rho_rel v_rho_theo v_Lz v_n_11 v_n_12 v_n_22 "
@@ -155,7 +157,7 @@ def test_friendly_thermo_missing_column():
 def test_micromechanics_table_known_values(run):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        t = cycle.micromechanics_table(run)
+        t = stats.micromechanics_table(run)
     assert t.step.tolist() == SNAP_STEPS
     row = t.set_index("step")
     # rho from the thermo row of the same step; 1550 is between thermo rows 1500 and 1600
@@ -189,9 +191,9 @@ def test_micromechanics_table_known_values(run):
 
 
 def test_micromechanics_table_every_and_neck_states(run):
-    t = cycle.micromechanics_table(run, every=2)
+    t = stats.micromechanics_table(run, every=2)
     assert t.step.tolist() == SNAP_STEPS[::2]
-    t = cycle.micromechanics_table(run, neck_states=(2,))
+    t = stats.micromechanics_table(run, neck_states=(2,))
     r = t.set_index("step").loc[3000]
     # bonds only: (1,2) 1.0/2, (2,3) 0.8/2, (2,4) 0.9/2 -> NiAl-NiAl mean 0.45
     assert r["neck_NiAl-NiAl"] == pytest.approx((0.5 + 0.4 + 0.45) / 3)
@@ -203,17 +205,17 @@ def test_micromechanics_table_skips_step_missing_in_contacts(run):
     del c[1550]
     write_contacts(run / "contacts.dump", c)
     with pytest.warns(UserWarning, match="1550"):
-        t = cycle.micromechanics_table(run)
+        t = stats.micromechanics_table(run)
     assert 1550 not in t.step.tolist() and len(t) == len(SNAP_STEPS) - 1
 
 
 def test_choose_snapshots():
     rho = np.array([0.6, 0.75, 0.76, 0.87, 0.99, 0.99, 0.99])
-    assert cycle.choose_snapshots(rho) == [1, 3, 4]            # 0.995 never reached: densest, first of ties
-    assert cycle.choose_snapshots(rho, (0.7, 0.8, 0.5)) == [1, 3, 0]
-    assert cycle.choose_snapshots([np.nan, 0.8, 0.7], (0.75, 0.9)) == [1, 1]
+    assert stats.choose_snapshots(rho) == [1, 3, 4]            # 0.995 never reached: densest, first of ties
+    assert stats.choose_snapshots(rho, (0.7, 0.8, 0.5)) == [1, 3, 0]
+    assert stats.choose_snapshots([np.nan, 0.8, 0.7], (0.75, 0.9)) == [1, 1]
     with pytest.raises(ValueError):
-        cycle.choose_snapshots([np.nan], (0.75,))
+        stats.choose_snapshots([np.nan], (0.75,))
 
 
 def test_read_snapshot_and_errors(run, tmp_path):
@@ -227,14 +229,14 @@ def test_read_snapshot_and_errors(run, tmp_path):
         cycle.read_cycle_thermo(tmp_path / "nowhere")
     (run / "contacts.dump").unlink()
     with pytest.raises(ReadError, match="contacts.dump.*missing file"):
-        cycle.micromechanics_table(run)
+        stats.micromechanics_table(run)
 
 
 def test_wrong_particle_columns(run):
     text = (run / "particles.dump").read_text().replace("c_stress[6]", "c_other")
     (run / "particles.dump").write_text(text)
     with pytest.raises(ReadError, match=r"missing column.*c_stress\[6\]"):
-        cycle.micromechanics_table(run)
+        stats.micromechanics_table(run)
 
 
 # --- densification rate -----------------------------------------------------------------------------
@@ -243,7 +245,7 @@ def test_densification_rate_of_analytic_curve():
     tau = 600.0
     t = np.arange(0, 3600.0 + 1, 10.0)
     rho = 0.75 + 0.2 * (1 - np.exp(-t / tau))
-    d = cf.densification_rate(t, rho, window_s=60.0)
+    d = stats.densification_rate(t, rho, window_s=60.0)
     exact = 0.2 / tau * np.exp(-d.time_s / tau)
     # 7-point order-2 Savitzky-Golay of a smooth curve: error ~ (w dt)^2 rho''' / 6, far below 0.5 %
     assert np.allclose(d.rate_per_s, exact, rtol=5e-3, atol=0)
@@ -255,15 +257,15 @@ def test_densification_rate_uneven_and_repeated_times():
     tau = 300.0
     t = np.r_[np.linspace(0, 600, 31), 600.0, np.linspace(605, 1800, 240)]  # repeated boundary time
     rho = 0.6 + 0.3 * (1 - np.exp(-t / tau))
-    d = cf.densification_rate(t, rho, dt=5.0, window_s=50.0)
+    d = stats.densification_rate(t, rho, dt=5.0, window_s=50.0)
     assert d.dt_s.iloc[0] == 5.0 and len(d) == 361
     interior = (d.time_s > 60) & (d.time_s < 1740)
     exact = 0.3 / tau * np.exp(-d.time_s / tau)
     assert np.allclose(d.rate_per_s[interior], exact[interior], rtol=0.02)
     with pytest.raises(ValueError, match="time must increase"):
-        cf.densification_rate([0, 2, 1, 3, 4, 5], np.arange(6.0))
+        stats.densification_rate([0, 2, 1, 3, 4, 5], np.arange(6.0))
     with pytest.raises(ValueError, match="at least"):
-        cf.densification_rate([0, 1], [0.5, 0.6])
+        stats.densification_rate([0, 1], [0.5, 0.6])
 
 
 # --- measured data ---------------------------------------------------------------------------------
@@ -272,20 +274,20 @@ def test_read_measured_time_and_temperature(tmp_path):
     p = tmp_path / "m.csv"
     pd.DataFrame({"time_min": [1.0, 2.0], "relative_density": [0.8, 0.9],
                   "relative_density_err": [0.01, 0.02]}).to_csv(p, index=False)
-    m = cf.read_measured(p)
+    m = readers.read_measured(p)
     assert m.time_s.tolist() == [60.0, 120.0] and m.rho_rel_err.tolist() == [0.01, 0.02]
     # the repository's measured alumina curve (pressureless, NOT the composite): temperature -> time
     src = "/work/shared/data/measured/alumina_5Cpm.csv"
     raw = pd.read_csv(src)
-    m = cf.read_measured(src, heating_rate_C_per_min=5.0, T_start_C=20.0, t_heat_start_s=600.0)
+    m = readers.read_measured(src, heating_rate_C_per_min=5.0, T_start_C=20.0, t_heat_start_s=600.0)
     assert m.time_s.iloc[0] == pytest.approx(600 + (raw.temperature_C.iloc[0] - 20) / 5 * 60)
     assert (m.rho_rel_err == 0.005).all() and len(m) == len(raw)
     with pytest.raises(ValueError, match="heating rate"):
-        cf.read_measured(src)
+        readers.read_measured(src)
     bad = tmp_path / "bad.csv"
     bad.write_text("a,b\n1,2\n")
     with pytest.raises(ReadError, match="relative_density"):
-        cf.read_measured(bad)
+        readers.read_measured(bad)
 
 
 # --- figures: tables equal their sources, PNG written ------------------------------------------------
@@ -295,14 +297,14 @@ def _png_ok(path):
 
 
 def test_vs_density_tables_and_plots(run, tmp_path):
-    t = cycle.micromechanics_table(run)
+    t = stats.micromechanics_table(run)
     for kind, name in (("contacts", "fig12a"), ("coord", "fig12b"), ("neck", "fig13"), ("eq", "fig15")):
         table = cf.vs_density_table(t, kind, stages=None)
         csv, png = write_figure(table, tmp_path, name, cf.plot_vs_density)
         assert _png_ok(png)
         back = pd.read_csv(csv)
         for lab in table.attrs["labels"]:
-            col = cycle.column(kind, lab)
+            col = stats.column(kind, lab)
             assert np.allclose(back[col], t[col], equal_nan=True)
         assert np.allclose(back.rho_rel, t.rho_rel)
     # default: loading and sintering only (snapshots 0 .. 3000)

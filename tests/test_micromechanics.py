@@ -1,12 +1,13 @@
-"""Micromechanics of Sec. 3.4 (liggghts_sinter.micromechanics: Eq. 17-18, Fig. 12-15, residual stresses)
-and the size-distribution figure of Fig. 4/5 (liggghts_sinter.figures, CLI ``sizes``), on hand-built data."""
+"""Micromechanics of Sec. 3.4 (liggghts_sinter.compute.micromechanics: Eq. 17-18, Fig. 12-15, residual stresses)
+and the size-distribution figure of Fig. 4/5 (liggghts_sinter.plotting.size_figures, CLI ``sizes``), on hand-built data."""
 import numpy as np
 import pandas as pd
 import pytest
 
-from liggghts_sinter import micromechanics as mm
+from liggghts_sinter.compute import micromechanics as mm
 from liggghts_sinter.__main__ import main as cli
-from liggghts_sinter.figures import size_distribution, write_figure
+from liggghts_sinter.plotting.common import write_figure
+from liggghts_sinter.plotting.size_figures import plot_size_distribution, size_distribution
 from liggghts_sinter.pair_history import CONTACT_COLUMNS
 
 # Particles: 1, 2, 3, 7 NiAl (7 has no contact), 4, 5 Al2O3, 6 a wall particle (type 3).
@@ -180,7 +181,7 @@ def test_size_distribution_sums_to_one_per_phase():
 
 def test_write_figure(tmp_path):
     t = size_distribution(pd.DataFrame({"type": [1, 2, 2], "diameter_um": [3.0, 1.5, 2.5]}))
-    csv, png = write_figure(t, tmp_path, "sd")
+    csv, png = write_figure(t, tmp_path, "sd", plot_size_distribution)
     pd.testing.assert_frame_equal(pd.read_csv(csv), t, check_exact=True)
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 5000
 

@@ -5,7 +5,7 @@ import re
 import numpy as np
 import pytest
 
-from harness import materials, preamble, run_liggghts
+from harness import MATERIALS, liggghts_binary, materials, preamble, run_liggghts
 
 RHO_NIAL, RHO_AL2O3 = 5910.0, 3970.0
 ALPHA_NIAL, ALPHA_AL2O3 = 11.5e-6, 7.4e-6
@@ -68,7 +68,7 @@ def dense_specimen(tmp_path_factory):
     """A reduced dense NiAl-Al2O3 specimen from the generator (198 particles, periodic box)."""
     from liggghts_sinter import specimen
     out = tmp_path_factory.mktemp("specimen")
-    specimen.generate(out, scale=0.04, seed=4)
+    specimen.generate(out, scale=0.04, seed=4, matfile=MATERIALS / "nial_al2o3.in", liggghts=liggghts_binary())
     return out
 
 

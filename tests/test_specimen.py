@@ -1,4 +1,4 @@
-"""Specimen generator of Sec. 3.1 / Table 1 (liggghts_sinter.specimen, examples/specimen/in.generate):
+"""Specimen generator of Sec. 3.1 / Table 1 (liggghts_sinter.specimen, its package data lammps/in.generate):
 size sampling, loose packing, data file, the isotropy / uniformity helpers, and the LIGGGHTS
 compaction end to end."""
 import json
@@ -13,8 +13,14 @@ from scipy.spatial import cKDTree
 import liggghts_sinter
 from liggghts_sinter import specimen as sp
 from liggghts_sinter.__main__ import main as cli
+from harness import MATERIALS, liggghts_binary
 
 PHASES = {p["name"]: p for p in sp.TABLE1_PHASES}
+
+
+def _liggghts() -> dict:
+    """What the compaction needs, passed in: the material file and the binary."""
+    return {"matfile": MATERIALS / "nial_al2o3.in", "liggghts": liggghts_binary()}
 
 
 # --- (a) sizes from the Table 1 statistics ------------------------------------------------------
@@ -89,7 +95,7 @@ def test_size_file_input(tmp_path):
     assert len(d2) == 150 and set(d2) <= set(measured) and len(set(d2)) == 150
     with pytest.raises(ValueError, match="one positive diameter"):
         (tmp_path / "bad.txt").write_text("1.0\n-2.0\n")
-        sp.read_sizes(tmp_path / "bad.txt")
+        liggghts_sinter.readers.read_diameters(tmp_path / "bad.txt")
 
 
 def test_cli_size_file_no_compact(tmp_path, capsys):
@@ -120,7 +126,7 @@ def test_loose_packing_full_specimen_no_overlap(tmp_path):
     df = sp.generate_sizes(seed=1)
     d = df.diameter_um.to_numpy() * 1e-6
     t0 = time.perf_counter()
-    L, pos = sp.loose_packing(d, df.type.to_numpy(), 0.3, np.random.default_rng(1))
+    L, pos = sp.loose_packing(d, 0.3, np.random.default_rng(1))
     assert time.perf_counter() - t0 < 10
     assert np.sum(np.pi * d ** 3 / 6) / L ** 3 == pytest.approx(0.3, rel=1e-12)
     assert pos.min() >= 0 and pos.max() < L
@@ -225,7 +231,7 @@ def _check_dense(folder, res, loose_sizes, phi=0.60):
 
 
 def test_reduced_specimen_compaction(tmp_path):
-    res = sp.generate(tmp_path, scale=0.04, seed=4, log=lambda *a: None)
+    res = sp.generate(tmp_path, scale=0.04, seed=4, log=lambda *a: None, **_liggghts())
     assert res["particles"] == 198
     _check_dense(tmp_path, res, pd.read_csv(tmp_path / "sizes.csv"))
     assert json.loads((tmp_path / "checks.json").read_text())["fabric_ratio"] == res["fabric_ratio"]
@@ -233,14 +239,14 @@ def test_reduced_specimen_compaction(tmp_path):
 
 @pytest.mark.mpi
 def test_reduced_specimen_compaction_two_ranks_mass_scaled(tmp_path):
-    res = sp.generate(tmp_path, scale=0.05, seed=3, nprocs=2, mass_scale=100, log=lambda *a: None)
+    res = sp.generate(tmp_path, scale=0.05, seed=3, nprocs=2, mass_scale=100, log=lambda *a: None, **_liggghts())
     assert res["dt"] == pytest.approx(10 * sp.time_step(pd.read_csv(tmp_path / "sizes.csv")), rel=1e-9)
     _check_dense(tmp_path, res, pd.read_csv(tmp_path / "sizes.csv"))
 
 
 @pytest.mark.slow
 def test_full_table1_specimen(tmp_path):
-    res = sp.generate(tmp_path, seed=1, log=lambda *a: None)
+    res = sp.generate(tmp_path, seed=1, log=lambda *a: None, **_liggghts())
     assert res["particles"] == 4952
     _check_dense(tmp_path, res, pd.read_csv(tmp_path / "sizes.csv"))
     assert res["fabric_ratio_overlaps"] >= 0.8, "strictly overlapping pairs (gap 0) are isotropic too"

@@ -9,109 +9,6 @@ import argparse
 import sys
 
 
-def _generate_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--out", required=True, help="output folder (loose.data, sizes.csv, dense.*, checks.json)")
-    p.add_argument("--scale", type=float, default=1.0, help="fraction of the Table 1 particle counts (default 1)")
-    p.add_argument("--seed", type=int, default=1)
-    p.add_argument("--phi-loose", type=float, default=0.3, help="packing fraction of the loose packing")
-    p.add_argument("--phi", type=float, default=0.60, help="target packing fraction of the compaction")
-    p.add_argument("--mass-scale", type=float, default=1.0, help="density factor (time/mass scaling)")
-    p.add_argument("--compact", action=argparse.BooleanOptionalAction, default=True,
-                   help="run LIGGGHTS (examples/specimen/in.generate) and check the dense specimen")
-    p.add_argument("--np", type=int, default=1, help="MPI ranks for LIGGGHTS")
-    p.add_argument("--ncell", type=int, default=3, help="sub-cells per edge for the uniformity check")
-    p.add_argument("--contact-gap", type=float, default=0.01,
-                   help="contacts for the fabric: gap < this x (ri + rj) (0: overlapping pairs only)")
-    p.add_argument("--phases", default="1,2", metavar="TYPES",
-                   help="phases to include, by type: 1 NiAl, 2 Al2O3 (default 1,2 = the composite; "
-                        "1 or 2 = a pure powder with that phase's Table 1 statistics and count)")
-    p.add_argument("--size-file", action="append", default=[], metavar="TYPE=PATH",
-                   help="measured diameters [um] for a phase (1 NiAl, 2 Al2O3) instead of Table 1")
-
-
-def _generate(args) -> int:
-    from . import specimen
-    try:
-        wanted = [int(t) for t in args.phases.split(",")]
-    except ValueError:
-        wanted = []
-    known = [p["type"] for p in specimen.TABLE1_PHASES]
-    if not wanted or any(t not in known for t in wanted) or len(set(wanted)) != len(wanted):
-        print(f"ERROR: --phases {args.phases}: give distinct types from {known}, comma-separated", file=sys.stderr)
-        return 2
-    phases = [dict(p) for p in specimen.TABLE1_PHASES if p["type"] in wanted]
-    if len(phases) == 1:
-        phases[0]["volume_fraction"] = 1.0     # a pure powder
-    for item in args.size_file:
-        t, _, path = item.partition("=")
-        phase = next(p for p in phases if p["type"] == int(t))
-        for k in ("mean", "std", "min", "max", "count"):
-            phase.pop(k)
-        phase["file"] = path
-    try:
-        res = specimen.generate(args.out, phases, scale=args.scale, seed=args.seed, phi_loose=args.phi_loose,
-                                phi=args.phi, mass_scale=args.mass_scale, compact=args.compact,
-                                nprocs=args.np, ncell=args.ncell, gap=args.contact_gap)
-    except (ValueError, RuntimeError, OSError) as exc:
-        print(f"ERROR: {exc}", file=sys.stderr)
-        return 2
-    verdict = ("all checks passed" if res["ok"] else "CHECKS FAILED") if args.compact else "sizes and loose packing only"
-    print(f"{args.out}/checks.json: {verdict} ({res['time_total_s']:.1f} s)")
-    return 0 if res["ok"] else 1
-
-
-def _pair_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("run", help="folder of a two-particle run (particles.dump, contacts.dump, log.liggghts)")
-    p.add_argument("--out", help="output folder for pair_history.csv / .png (default: the run folder)")
-
-
-def _pair(args) -> int:
-    from pathlib import Path
-    from .pair_history import plot_pair_history, read_pair_history, with_temperature
-    from .readers import ReadError
-    run, out = Path(args.run), Path(args.out or args.run)
-    try:
-        df = with_temperature(read_pair_history(run), run / "log.liggghts")
-    except (ReadError, ValueError, OSError) as exc:
-        print(f"ERROR: {exc}", file=sys.stderr)
-        return 2
-    out.mkdir(parents=True, exist_ok=True)
-    df.to_csv(out / "pair_history.csv", index=False)
-    plot_pair_history(df, out / "pair_history.png")
-    last = df.iloc[-1]
-    print(f"{out}/pair_history.csv, .png: {len(df)} frames; final state {last.state:.0f}, "
-          f"a/r_min {last.neck_over_rmin:.3f}")
-    return 0
-
-
-def _sizes_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("sizes_csv", metavar="SIZES_CSV", help="particle sizes (columns type, diameter_um; e.g. sizes.csv)")
-    p.add_argument("--out", help="output folder for fig04_05_size_distribution.csv / .png (default: the CSV's folder)")
-    p.add_argument("--scale", type=float, default=1.0, help="specimen scale for the Table 1 count targets (default 1)")
-
-
-def _sizes(args) -> int:
-    from pathlib import Path
-    import pandas as pd
-    from .figures import size_distribution, write_figure
-    from .readers import require_columns
-    from .specimen import TABLE1_PHASES, format_statistics, size_statistics
-    path = Path(args.sizes_csv)
-    try:
-        sizes = pd.read_csv(path)
-        require_columns(sizes, ["type", "diameter_um"], path)
-        table = size_distribution(sizes, phase_names={p["type"]: p["name"] for p in TABLE1_PHASES})
-    except (ValueError, OSError) as exc:
-        print(f"ERROR: {exc}", file=sys.stderr)
-        return 2
-    csv, png = write_figure(table, Path(args.out) if args.out else path.parent, "fig04_05_size_distribution")
-    print(format_statistics(size_statistics(sizes, TABLE1_PHASES, args.scale)))
-    print(f"{csv}, {png.name}: {len(table)} bins of {len(sizes)} particles")
-    return 0
-
-
-# --- cycle runs: report, fig, compare, vtk ------------------------------------------------------
-
 def _fail(exc) -> int:
     print(f"ERROR: {exc}", file=sys.stderr)
     return 2
@@ -130,6 +27,104 @@ def _ints(text: str) -> list[int]:
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected comma-separated integers, got {text!r}") from None
 
+
+def _size_file(text: str) -> tuple[int, str]:
+    t, sep, path = text.partition("=")
+    if not sep or not t.isdigit() or not path:
+        raise argparse.ArgumentTypeError(f"expected TYPE=PATH, got {text!r}")
+    return int(t), path
+
+
+def _generate_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--out", required=True, help="output folder (loose.data, sizes.csv, dense.*, checks.json)")
+    p.add_argument("--scale", type=float, default=1.0, help="fraction of the Table 1 particle counts (default 1)")
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--phi-loose", type=float, default=0.3, help="packing fraction of the loose packing")
+    p.add_argument("--phi", type=float, default=0.60, help="target packing fraction of the compaction")
+    p.add_argument("--mass-scale", type=float, default=1.0, help="density factor (time/mass scaling)")
+    p.add_argument("--compact", action=argparse.BooleanOptionalAction, default=True,
+                   help="run LIGGGHTS (the package's lammps/in.generate) and check the dense specimen")
+    p.add_argument("--matfile", default="examples/materials/nial_al2o3.in",
+                   help="material include file of the compaction (default: examples/materials/nial_al2o3.in, "
+                        "relative to the current folder, i.e. the repository root)")
+    p.add_argument("--liggghts", metavar="PATH",
+                   help="LIGGGHTS binary (default: env LIGGGHTS_BIN, else liggghts on PATH)")
+    p.add_argument("--np", type=int, default=1, help="MPI ranks for LIGGGHTS")
+    p.add_argument("--ncell", type=int, default=3, help="sub-cells per edge for the uniformity check")
+    p.add_argument("--contact-gap", type=float, default=0.01,
+                   help="contacts for the fabric: gap < this x (ri + rj) (0: overlapping pairs only)")
+    p.add_argument("--phases", type=_ints, default=[1, 2], metavar="TYPES",
+                   help="phases to include, by type: 1 NiAl, 2 Al2O3 (default 1,2 = the composite; "
+                        "1 or 2 = a pure powder with that phase's Table 1 statistics and count)")
+    p.add_argument("--size-file", type=_size_file, action="append", default=[], metavar="TYPE=PATH",
+                   help="measured diameters [um] for a phase (1 NiAl, 2 Al2O3) instead of Table 1")
+
+
+def _generate(args) -> int:
+    from . import specimen
+    try:
+        phases = specimen.select_phases(args.phases, dict(args.size_file))
+        res = specimen.generate(args.out, phases, scale=args.scale, seed=args.seed, phi_loose=args.phi_loose,
+                                phi=args.phi, mass_scale=args.mass_scale, compact=args.compact,
+                                nprocs=args.np, ncell=args.ncell, gap=args.contact_gap,
+                                matfile=args.matfile, liggghts=args.liggghts)
+    except (ValueError, RuntimeError, OSError) as exc:
+        return _fail(exc)
+    verdict = ("all checks passed" if res["ok"] else "CHECKS FAILED") if args.compact else "sizes and loose packing only"
+    print(f"{args.out}/checks.json: {verdict} ({res['time_total_s']:.1f} s)")
+    return 0 if res["ok"] else 1
+
+
+def _pair_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("run", help="folder of a two-particle run (particles.dump, contacts.dump, log.liggghts)")
+    p.add_argument("--out", help="output folder for pair_history.csv / .png (default: the run folder)")
+
+
+def _pair(args) -> int:
+    from pathlib import Path
+    from .pair_history import read_pair_history, with_temperature
+    from .plotting.pair_figure import plot_pair_history
+    from .readers import ReadError
+    run, out = Path(args.run), Path(args.out or args.run)
+    try:
+        df = with_temperature(read_pair_history(run), run / "log.liggghts")
+    except (ReadError, ValueError, OSError) as exc:
+        return _fail(exc)
+    out.mkdir(parents=True, exist_ok=True)
+    df.to_csv(out / "pair_history.csv", index=False)
+    plot_pair_history(df, out / "pair_history.png")
+    last = df.iloc[-1]
+    print(f"{out}/pair_history.csv, .png: {len(df)} frames; final state {last.state:.0f}, "
+          f"a/r_min {last.neck_over_rmin:.3f}")
+    return 0
+
+
+def _sizes_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("sizes_csv", metavar="SIZES_CSV", help="particle sizes (columns type, diameter_um; e.g. sizes.csv)")
+    p.add_argument("--out", help="output folder for fig04_05_size_distribution.csv / .png (default: the CSV's folder)")
+    p.add_argument("--scale", type=float, default=1.0, help="specimen scale for the Table 1 count targets (default 1)")
+
+
+def _sizes(args) -> int:
+    from pathlib import Path
+    from .plotting.common import write_figure
+    from .plotting.size_figures import plot_size_distribution, size_distribution
+    from .readers import read_sizes_csv
+    from .specimen import TABLE1_PHASES, format_statistics, size_statistics
+    path = Path(args.sizes_csv)
+    try:
+        sizes = read_sizes_csv(path)
+        table = size_distribution(sizes, phase_names={p["type"]: p["name"] for p in TABLE1_PHASES})
+    except (ValueError, OSError) as exc:
+        return _fail(exc)
+    csv, png = write_figure(table, Path(args.out) if args.out else path.parent, "fig04_05_size_distribution",
+                            plot_size_distribution)
+    print(format_statistics(size_statistics(sizes, TABLE1_PHASES, args.scale)))
+    print(f"{csv}, {png.name}: {len(table)} bins of {len(sizes)} particles")
+    return 0
+
+
+# --- cycle runs: report, fig, compare, vtk ------------------------------------------------------
 
 def _run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--label", help="name of the run in legends (default: the folder name)")
@@ -181,12 +176,14 @@ def _report_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _report(args) -> int:
-    from .report import write_report
+    from .report import key_numbers, key_summary, write_report
     try:
         run = _cycle_run(args, args.run)
         md = write_report(run, args.out, **_figure_options(args, run))
+        summary = key_summary(key_numbers(run), run.phase_names)
     except _cycle_errors() as exc:
         return _fail(exc)
+    print("\n".join(summary))
     print(f"{md}: {len(run.series)} thermo rows, {len(run.table)} snapshots")
     return 0
 
@@ -233,27 +230,13 @@ def _compare_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _compare(args) -> int:
-    from .report import CycleRun, write_compare
+    from .report import CycleRun, measured_for_runs, write_compare
     try:
         if args.labels and len(args.labels) != len(args.runs):
             raise ValueError(f"--labels: {len(args.labels)} label(s) for {len(args.runs)} run(s)")
         labels = args.labels or [None] * len(args.runs)
         runs = [CycleRun(path, label, progress=args.progress) for path, label in zip(args.runs, labels)]
-        if len(args.heating_rate) > 1 and len(args.heating_rate) != len(args.measured):
-            raise ValueError(f"--heating-rate: give one value or one per --measured ({len(args.measured)})")
-        measured = {}
-        for i, item in enumerate(args.measured):
-            no, sep, path = item.partition("=")
-            k = i
-            if sep and no.isdigit():
-                k = int(no) - 1
-            else:
-                path = item
-            if not 0 <= k < len(runs):
-                raise ValueError(f"--measured {item}: no run number {k + 1} (have {len(runs)})")
-            rate = (args.heating_rate[i] if len(args.heating_rate) > 1 else
-                    args.heating_rate[0] if args.heating_rate else None)
-            measured[runs[k].label] = runs[k].read_measured(path, rate, args.measured_err)
+        measured = measured_for_runs(runs, args.measured, args.heating_rate, args.measured_err)
         written = write_compare(runs, args.out, measured, args.measured_label, args.rate_window, args.rate_dt)
     except _cycle_errors() as exc:
         return _fail(exc)
@@ -271,16 +254,13 @@ def _vtk_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _vtk(args) -> int:
+    from tqdm import tqdm
     from . import cycle
     from .vtk_export import export_snapshot
     try:
-        if args.last:
-            step, box, atoms, contacts = cycle.read_snapshot(args.run, None, args.progress)
-            snaps = {step: (box, atoms, contacts)}
-        else:
-            steps = cycle.snapshot_steps(args.run) if args.all else args.step
-            snaps = cycle.read_snapshots(args.run, steps, args.progress)
-        for step, (box, atoms, contacts) in snaps.items():
+        steps = [None] if args.last else cycle.snapshot_steps(args.run) if args.all else args.step
+        for step in tqdm(steps, desc="snapshots", disable=not args.progress):
+            step, box, atoms, contacts = cycle.read_snapshot(args.run, step)
             r = export_snapshot(args.out, step, box, atoms, contacts)
             print(f"{r['particles']}: {r['n_particles']} particles; {r['contacts']}: {r['n_lines']} contacts "
                   f"({r['n_periodic']} across the periodic boundary left out)")
@@ -289,14 +269,36 @@ def _vtk(args) -> int:
     return 0
 
 
+def _watch_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("log", metavar="LOG", help="log.lammps of a running (or finished) cycle")
+    p.add_argument("--pid", type=int, help="process of the run (e.g. mpirun): the watch ends when it ends")
+    p.add_argument("--interval", type=float, default=30.0,
+                   help="seconds between lines when the output is not a terminal (default 30)")
+    p.add_argument("--poll", type=float, default=1.0, help="seconds between looks at the log (default 1)")
+    p.add_argument("--wait", type=float, default=60.0,
+                   help="without --pid: seconds to wait for the log to appear (default 60)")
+
+
+def _watch(args) -> int:
+    from .watch import watch
+    return watch(args.log, args.pid, args.interval, args.poll, args.wait)
+
+
 SUBCOMMANDS = {"generate": (_generate_arguments, _generate), "pair": (_pair_arguments, _pair),
                "sizes": (_sizes_arguments, _sizes), "report": (_report_arguments, _report),
                "fig": (_fig_arguments, _fig), "compare": (_compare_arguments, _compare),
-               "vtk": (_vtk_arguments, _vtk)}
+               "vtk": (_vtk_arguments, _vtk), "watch": (_watch_arguments, _watch)}
+
+
+class _Parser(argparse.ArgumentParser):
+    """Usage errors as one ``ERROR:`` line, exit code 2 (as every other bad input)."""
+
+    def error(self, message):
+        self.exit(2, f"ERROR: {self.prog}: {message}\n")
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="liggghts-sinter", description=__doc__.splitlines()[0])
+    parser = _Parser(prog="liggghts-sinter", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
     for name, (add_arguments, _) in SUBCOMMANDS.items():
         add_arguments(sub.add_parser(name, help=f"{name} (see --help)"))

@@ -21,11 +21,13 @@ import numpy as np
 import pandas as pd
 
 from . import cycle
-from . import cycle_figures as cf
-from . import micromechanics as mm
-from .figures import write_figure
+from .compute import micromechanics as mm
+from .compute import statistics as stats
+from .plotting import cycle_figures as cf
+from .plotting.common import write_figure
+from .readers.measured import DEFAULT_MEASURED_ERR, read_measured
 
-__all__ = ["CycleRun", "SINGLE_FIGURES", "write_single_figures", "key_numbers", "write_report",
+__all__ = ["CycleRun", "SINGLE_FIGURES", "write_single_figures", "key_numbers", "write_report", "key_summary", "measured_for_runs",
            "write_compare", "DENSIFICATION_THRESHOLD", "NECK_TARGETS"]
 
 CONTACT_RISE = 0.10     # relative rise of a pair type's contact count (activation per pair)
@@ -53,7 +55,7 @@ class CycleRun:
 
     @cached_property
     def table(self) -> pd.DataFrame:
-        return cycle.micromechanics_table(self.path, self.every, self.progress, self.phase_names,
+        return stats.micromechanics_table(self.path, self.every, self.progress, self.phase_names,
                                           self.neck_states, self.thermo)
 
     @cached_property
@@ -74,18 +76,18 @@ class CycleRun:
         """Read the snapshots of ``steps`` not cached yet, in one pass over the dumps."""
         missing = sorted({int(s) for s in steps} - set(self._snapshot_cache))
         if missing:
-            self._snapshot_cache.update(cycle.read_snapshots(self.path, missing, self.progress))
+            self._snapshot_cache.update(cycle.read_snapshots(self.path, missing))
 
     def heating_start(self) -> tuple[float, float | None]:
         """(process time [s], T [degC]) of the first thermo row of stage 2; (0, None) without heating."""
         h = self.thermo[self.thermo.stage == 2]       # all rows: the boundary row starts the heating
         return (0.0, None) if h.empty else (float(h.time.iloc[0]), float(h.T_C.iloc[0]))
 
-    def read_measured(self, path, heating_rate=None, default_err=cf.DEFAULT_MEASURED_ERR) -> pd.DataFrame:
-        """:func:`cycle_figures.read_measured` placed on this run's time axis: a temperature column
+    def read_measured(self, path, heating_rate=None, default_err=DEFAULT_MEASURED_ERR) -> pd.DataFrame:
+        """:func:`liggghts_sinter.readers.read_measured` placed on this run's time axis: a temperature column
         is converted with ``heating_rate`` [degC/min] from this run's start of heating."""
         t0, T0 = self.heating_start()
-        return cf.read_measured(path, heating_rate, T0, t0, default_err)
+        return read_measured(path, heating_rate, T0, t0, default_err)
 
     def snapshot_before(self, step: int | None) -> pd.Series | None:
         """Row of :attr:`table`: the last snapshot at or before ``step`` (None if there is none)."""
@@ -140,7 +142,7 @@ def _vs(kind):
 
 def _fig14(r: CycleRun, o):
     targets = tuple(o.get("neck_targets") or NECK_TARGETS)
-    idx = cycle.choose_snapshots(r.table.rho_rel.to_numpy(), targets)
+    idx = stats.choose_snapshots(r.table.rho_rel.to_numpy(), targets)
     rows = [r.table.iloc[i] for i in idx]
     snaps = r.snapshots([int(x.step) for x in rows])
     items = [(t, int(x.step), int(x.stage), float(x.rho_rel), snaps[int(x.step)][1], snaps[int(x.step)][2])
@@ -171,7 +173,7 @@ SINGLE_FIGURES = {
 
 def write_single_figures(run: CycleRun, out, names=None, **options) -> dict[str, tuple[Path, Path, pd.DataFrame]]:
     """Write the figures ``names`` (keys of :data:`SINGLE_FIGURES`, default all) of ``run`` to
-    ``out``: {name: (csv, png, table)}. ``options``: measured (a :func:`cycle_figures.read_measured`
+    ``out``: {name: (csv, png, table)}. ``options``: measured (a :func:`liggghts_sinter.readers.read_measured`
     table for Fig. 8), measured_label, specimen_step (Fig. 3, default the first snapshot),
     network_step (Fig. 11, default the last snapshot of the hold), neck_targets (Fig. 14),
     vs_stages (stages of Fig. 12, 13, 15; default 1-3; None: all)."""
@@ -186,7 +188,7 @@ def write_single_figures(run: CycleRun, out, names=None, **options) -> dict[str,
         elif name == "fig11":
             steps.append(_network_step(run, options))
         elif name == "fig14":
-            idx = cycle.choose_snapshots(run.table.rho_rel.to_numpy(), tuple(options.get("neck_targets") or NECK_TARGETS))
+            idx = stats.choose_snapshots(run.table.rho_rel.to_numpy(), tuple(options.get("neck_targets") or NECK_TARGETS))
             steps += [int(run.table.step.iloc[i]) for i in idx]
         elif name == "stress":
             steps.append(int(run.table.step.iloc[-1]))
@@ -231,17 +233,17 @@ def key_numbers(run: CycleRun) -> dict:
         k[f"snapshot_rho_{key}"] = _f(s.rho_rel) if s is not None else math.nan
     if sl is not None:
         total = sl["contacts_all"]
-        k["mixed_share_after_loading"] = _f(sum(sl[cycle.column("contacts", m)] for m in mixed) / total) if total else math.nan
+        k["mixed_share_after_loading"] = _f(sum(sl[stats.column("contacts", m)] for m in mixed) / total) if total else math.nan
         if len(phases) >= 2:
-            c0, c1 = sl[cycle.column("coord", phases[0])], sl[cycle.column("coord", phases[1])]
+            c0, c1 = sl[stats.column("coord", phases[0])], sl[stats.column("coord", phases[1])]
             k["coord_ratio_after_loading"] = _f(c0 / c1) if c1 else math.nan
         k["neck_mean_after_loading"] = _f(sl["neck_all"])
     for ph in phases:
-        k[f"coord_{ph}_start_sintering"] = _f(sl[cycle.column("coord", ph)]) if sl is not None else math.nan
-        k[f"coord_{ph}_end_sintering"] = _f(ss[cycle.column("coord", ph)]) if ss is not None else math.nan
+        k[f"coord_{ph}_start_sintering"] = _f(sl[stats.column("coord", ph)]) if sl is not None else math.nan
+        k[f"coord_{ph}_end_sintering"] = _f(ss[stats.column("coord", ph)]) if ss is not None else math.nan
     for lab in labels + ["all"]:
-        a = sl[cycle.column("contacts", lab)] if sl is not None else math.nan
-        b = ss[cycle.column("contacts", lab)] if ss is not None else math.nan
+        a = sl[stats.column("contacts", lab)] if sl is not None else math.nan
+        b = ss[stats.column("contacts", lab)] if ss is not None else math.nan
         k[f"contacts_{lab}_start_sintering"], k[f"contacts_{lab}_end_sintering"] = _f(a), _f(b)
         k[f"contact_growth_{lab}"] = _f(b / a) if a and not math.isnan(_f(a)) and not math.isnan(_f(b)) else math.nan
 
@@ -337,6 +339,21 @@ def _markdown(run: CycleRun, k: dict, figs: dict, stress: pd.DataFrame | None) -
     return "\n".join(L)
 
 
+def key_summary(k: dict, phase_names=mm.PHASE_NAMES) -> list[str]:
+    """The key numbers that compare a run with the paper (and one seed with another), as text lines."""
+    p = list(phase_names.values())
+    coord = " / ".join(f"{ph} {_num(k[f'coord_{ph}_start_sintering'], '{:.2f}')}" for ph in p)
+    lines = [f"rho_rel after loading {_num(k['rho_after_loading'])}, after the hold {_num(k['rho_after_sintering'])}, "
+             f"final {_num(k['rho_final'])}",
+             f"after loading: mixed contacts {_num(k.get('mixed_share_after_loading', math.nan), '{:.1%}')}, "
+             f"coordination {coord} (ratio {_num(k.get('coord_ratio_after_loading', math.nan), '{:.2f}')})"]
+    for ph in p:
+        lines.append(f"{ph} coordination start -> end of sintering: {_num(k[f'coord_{ph}_start_sintering'], '{:.2f}')}"
+                     f" -> {_num(k[f'coord_{ph}_end_sintering'], '{:.2f}')}")
+    lines.append(f"contacts start -> end of sintering: {_num(k['contact_growth_all'], '{:.2f}')}x")
+    return lines
+
+
 def _jsonable(x):
     if isinstance(x, dict):
         return {str(a): _jsonable(b) for a, b in x.items()}
@@ -365,7 +382,7 @@ def write_report(run: CycleRun, out, **options) -> Path:
 # --- several runs ----------------------------------------------------------------------------------
 
 def write_compare(runs: list[CycleRun], out, measured: dict[str, pd.DataFrame] | None = None,
-                  measured_label: str = "measured", rate_window_s: float = cf.RATE_WINDOW_S,
+                  measured_label: str = "measured", rate_window_s: float = stats.RATE_WINDOW_S,
                   rate_dt: float | None = None) -> dict[str, tuple[Path, Path, pd.DataFrame]]:
     """Fig. 9a (fig09a_density), Fig. 9b (fig09b_rate) and Fig. 10 (fig10_sintering) of several
     runs in ``out``; ``measured``: {run label: read_measured table} for Fig. 10."""
@@ -382,3 +399,25 @@ def write_compare(runs: list[CycleRun], out, measured: dict[str, pd.DataFrame] |
         csv, png = write_figure(table, out, name, plot)
         written[name] = (csv, png, table)
     return written
+
+
+def measured_for_runs(runs: list[CycleRun], items, heating_rates=(), default_err=DEFAULT_MEASURED_ERR) -> dict:
+    """{run label: measured table} for :func:`write_compare` from ``items`` ``[RUN_NO=]CSV`` (the
+    i-th item goes with the i-th run, or RUN_NO, 1-based, names it) and ``heating_rates`` (none,
+    one for all, or one per item) for CSVs with temperature_C. ValueError for a bad pairing."""
+    heating_rates = list(heating_rates)
+    if len(heating_rates) > 1 and len(heating_rates) != len(items):
+        raise ValueError(f"--heating-rate: give one value or one per --measured ({len(items)})")
+    measured = {}
+    for i, item in enumerate(items):
+        no, sep, path = item.partition("=")
+        k = i
+        if sep and no.isdigit():
+            k = int(no) - 1
+        else:
+            path = item
+        if not 0 <= k < len(runs):
+            raise ValueError(f"--measured {item}: no run number {k + 1} (have {len(runs)})")
+        rate = heating_rates[i] if len(heating_rates) > 1 else heating_rates[0] if heating_rates else None
+        measured[runs[k].label] = runs[k].read_measured(path, rate, default_err)
+    return measured

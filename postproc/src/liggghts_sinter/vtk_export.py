@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import micromechanics as mm
+from .compute import micromechanics as mm
 from .readers import require_columns
 
 __all__ = ["write_particles_vtk", "write_contacts_vtk", "export_snapshot"]

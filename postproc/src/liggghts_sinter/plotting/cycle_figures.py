@@ -1,27 +1,25 @@
 """Figures of the hot-pressing cycle (Nosewicz, Rojek et al., Materials 2019, Fig. 3, 8-15,
 residual stresses) from :mod:`liggghts_sinter.cycle` DataFrames.
 
-As in :mod:`liggghts_sinter.figures`, every figure is a table (``*_table`` functions) and a plot drawn
-only from that table (``plot_*``); :func:`liggghts_sinter.figures.write_figure` writes ``name.csv``
-(exactly the plotted numbers) and ``name.png``. Tables carry plot titles etc. in ``attrs``.
-
-Densification rate (Fig. 9b, :func:`densification_rate`): rho_rel(t) of the thermo output is
-linearly interpolated onto a uniform time grid (step ``dt``: the median thermo time spacing),
-then a Savitzky-Golay filter (polynomial order 2, window ``window_s``, default 60 s of process
-time, at least 5 grid points) gives the smoothed rho_rel and its derivative d(rho_rel)/dt [1/s].
+Every figure is a table (``*_table`` functions) and a plot drawn only from that table
+(``plot_*``); :func:`liggghts_sinter.plotting.common.write_figure` writes ``name.csv`` (exactly the
+plotted numbers) and ``name.png``. Tables carry plot titles etc. in ``attrs``. The densification
+rate of Fig. 9b is computed by :func:`liggghts_sinter.compute.statistics.densification_rate`.
 """
 from __future__ import annotations
 
 import numpy as np
 import pandas as pd
 
-from . import micromechanics as mm
-from .cycle import SINTERING_STAGES, STAGE_NAMES, column
-from .readers import ReadError, require_columns
+from ..compute import micromechanics as mm
+from ..compute.statistics import RATE_POLYORDER, RATE_WINDOW_S, column, densification_rate
+from ..cycle import SINTERING_STAGES, STAGE_NAMES
+from ..readers import require_columns
+from .common import pyplot, save_figure
 
 __all__ = [
-    "PAIR_COLORS", "PHASE_COLORS", "pretty", "read_measured", "density_table", "plot_density",
-    "density_runs_table", "plot_density_runs", "densification_rate", "rate_table", "plot_rate",
+    "PAIR_COLORS", "PHASE_COLORS", "pretty", "density_table", "plot_density",
+    "density_runs_table", "plot_density_runs", "rate_table", "plot_rate",
     "sintering_table", "plot_sintering", "specimen_table", "plot_specimen", "network_table",
     "plot_network", "VS_DENSITY_STAGES", "vs_density_table", "plot_vs_density", "neck_histogram_table",
     "plot_neck_histograms", "residual_stress_table", "plot_residual_stress",
@@ -30,16 +28,6 @@ __all__ = [
 PAIR_COLORS = {"NiAl-NiAl": "tab:blue", "Al2O3-Al2O3": "tab:red", "NiAl-Al2O3": "tab:purple",
                "all": "black"}
 PHASE_COLORS = {"NiAl": "tab:blue", "Al2O3": "tab:red", "all": "black"}
-DEFAULT_MEASURED_ERR = 0.005
-RATE_WINDOW_S = 60.0
-RATE_POLYORDER = 2
-
-
-def _plt():
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
 
 
 def pretty(label: str) -> str:
@@ -49,56 +37,6 @@ def pretty(label: str) -> str:
 
 def _color(label, i=0):
     return PAIR_COLORS.get(label) or PHASE_COLORS.get(label) or f"C{i % 10}"
-
-
-def _save(fig, path_png):
-    fig.tight_layout()
-    fig.savefig(path_png, dpi=150)
-    _plt().close(fig)
-
-
-# --- measured data ------------------------------------------------------------------------------
-
-def read_measured(path, heating_rate_C_per_min: float | None = None, T_start_C: float | None = None,
-                  t_heat_start_s: float = 0.0, default_err: float = DEFAULT_MEASURED_ERR) -> pd.DataFrame:
-    """Measured relative density as columns time_s, time_min (process time of the cycle),
-    rho_rel, rho_rel_err and T_C (NaN when not given).
-
-    The CSV needs ``relative_density`` and either ``time_min`` / ``time_s`` (process time, the
-    origin of the simulation's ``time``) or ``temperature_C`` with ``heating_rate_C_per_min``:
-    then t = t_heat_start_s + (T - T_start_C) / rate, T_start_C defaulting to the CSV's first
-    temperature (with the run's temperature at the start of heating, a measurement at the same
-    heating rate lines up with the simulated program). ``relative_density_err`` is optional
-    (else ``default_err`` for every point)."""
-    try:
-        df = pd.read_csv(path)
-    except (OSError, pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
-        raise ReadError(path, None, f"cannot read measured CSV: {exc}") from None
-    require_columns(df, ["relative_density"], path)
-    if df.empty:
-        raise ReadError(path, None, "measured CSV has no rows")
-    if "time_min" in df:
-        t = df.time_min.to_numpy(dtype=float) * 60.0
-    elif "time_s" in df:
-        t = df.time_s.to_numpy(dtype=float)
-    elif "temperature_C" in df:
-        if heating_rate_C_per_min is None or heating_rate_C_per_min <= 0:
-            raise ValueError(f"{path}: has temperature_C but no time column; give a positive "
-                             f"heating rate [degC/min] to convert temperature to time")
-        T = df.temperature_C.to_numpy(dtype=float)
-        t0 = T[0] if T_start_C is None else T_start_C
-        t = t_heat_start_s + (T - t0) / heating_rate_C_per_min * 60.0
-    else:
-        raise ReadError(path, None, "need a time_min, time_s or temperature_C column; available: "
-                                    + ", ".join(df.columns))
-    err = (df.relative_density_err.to_numpy(dtype=float) if "relative_density_err" in df
-           else np.full(len(df), float(default_err)))
-    out = pd.DataFrame({"time_s": t, "time_min": t / 60.0,
-                        "rho_rel": df.relative_density.to_numpy(dtype=float), "rho_rel_err": err,
-                        "T_C": df.temperature_C.to_numpy(dtype=float) if "temperature_C" in df else np.nan})
-    if out[["time_s", "rho_rel"]].isna().any().any():
-        raise ReadError(path, None, "non-numeric or missing time / relative_density values")
-    return out
 
 
 # --- Fig. 8: rho_rel(t) and temperature -------------------------------------------------------------
@@ -125,7 +63,7 @@ def density_table(series: pd.DataFrame, measured: pd.DataFrame | None = None, la
 
 def plot_density(table: pd.DataFrame, path_png) -> None:
     """Fig. 8: rho_rel vs time [min] (left axis) and the temperature program (right axis)."""
-    plt = _plt()
+    plt = pyplot()
     sim_label = table.attrs.get("simulation") or table.series.iloc[0]
     sim = table[table.series == sim_label]
     fig, ax = plt.subplots(figsize=(7.5, 4.6))
@@ -145,7 +83,7 @@ def plot_density(table: pd.DataFrame, path_png) -> None:
     ax.legend(h1 + h2, l1 + l2, loc="best")
     ax.set_title("Evolution of the relative density (Fig. 8)")
     ax.grid(alpha=0.3)
-    _save(fig, path_png)
+    save_figure(fig, path_png)
 
 
 # --- Fig. 9: several runs ---------------------------------------------------------------------------
@@ -162,7 +100,7 @@ def density_runs_table(runs: dict[str, pd.DataFrame]) -> pd.DataFrame:
 
 def plot_density_runs(table: pd.DataFrame, path_png) -> None:
     """Fig. 9a: rho_rel vs time [min], one line per run."""
-    plt = _plt()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(7, 4.6))
     for i, (label, g) in enumerate(table.groupby("label", sort=False)):
         ax.plot(g.time_min, g.rho_rel, lw=1.8, color=f"C{i}", label=pretty(label))
@@ -171,53 +109,7 @@ def plot_density_runs(table: pd.DataFrame, path_png) -> None:
     ax.set_title("(a) Relative density evolution (Fig. 9a)")
     ax.legend()
     ax.grid(alpha=0.3)
-    _save(fig, path_png)
-
-
-def densification_rate(time_s, rho, dt: float | None = None, window_s: float = RATE_WINDOW_S,
-                       polyorder: int = RATE_POLYORDER) -> pd.DataFrame:
-    """Densification rate d(rho_rel)/dt [1/s] of a sampled curve rho(t).
-
-    Method: rows with a repeated time keep the last value; rho is interpolated linearly onto
-    the uniform grid t0, t0 + dt, ... (``dt`` default: median spacing of the distinct times);
-    a Savitzky-Golay filter of order ``polyorder`` over a window of ``window_s`` seconds
-    (rounded to an odd number of grid points, at least polyorder + 3, at most the grid) gives
-    the smoothed rho and its first derivative (edges: polynomial fit of the first / last window).
-
-    Returns columns time_s, time_min, rho_rel (interpolated), rho_rel_smooth, rate_per_s,
-    dt_s, window_s (the window actually used)."""
-    from scipy.signal import savgol_filter
-    t = np.asarray(time_s, dtype=float)
-    r = np.asarray(rho, dtype=float)
-    ok = ~(np.isnan(t) | np.isnan(r))
-    t, r = t[ok], r[ok]
-    keep = np.r_[t[1:] != t[:-1], True] if len(t) else np.array([], bool)
-    t, r = t[keep], r[keep]
-    if len(t) < polyorder + 3:
-        raise ValueError(f"densification rate: need at least {polyorder + 3} distinct times, got {len(t)}")
-    if np.any(np.diff(t) <= 0):
-        raise ValueError("densification rate: time must increase (a restarted run with a reset clock?)")
-    if dt is None:
-        dt = float(np.median(np.diff(t)))
-    if not dt > 0:
-        raise ValueError(f"densification rate: dt must be positive, got {dt}")
-    n = int(np.floor((t[-1] - t[0]) / dt + 1e-9)) + 1
-    grid = t[0] + dt * np.arange(n)
-    rg = np.interp(grid, t, r)
-    w = int(round(window_s / dt))
-    w = max(w, polyorder + 3)
-    w += (w + 1) % 2            # odd
-    if w > n:
-        w = n if n % 2 else n - 1
-    if w < polyorder + 2:
-        raise ValueError(f"densification rate: only {n} grid points (dt = {dt:g} s)")
-    smooth = savgol_filter(rg, w, polyorder, mode="interp")
-    rate = savgol_filter(rg, w, polyorder, deriv=1, delta=dt, mode="interp")
-    out = pd.DataFrame({"time_s": grid, "time_min": grid / 60.0, "rho_rel": rg, "rho_rel_smooth": smooth,
-                        "rate_per_s": rate, "dt_s": dt, "window_s": w * dt})
-    out.attrs["method"] = (f"linear interpolation on a uniform grid (dt = {dt:g} s), Savitzky-Golay "
-                           f"order {polyorder}, window {w} points = {w * dt:g} s")
-    return out
+    save_figure(fig, path_png)
 
 
 def rate_table(runs: dict[str, pd.DataFrame], dt=None, window_s=RATE_WINDOW_S, stages=None) -> pd.DataFrame:
@@ -237,7 +129,7 @@ def rate_table(runs: dict[str, pd.DataFrame], dt=None, window_s=RATE_WINDOW_S, s
 
 def plot_rate(table: pd.DataFrame, path_png) -> None:
     """Fig. 9b: densification rate [1/s] vs smoothed rho_rel, one line per run."""
-    plt = _plt()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(7, 4.6))
     for i, (label, g) in enumerate(table.groupby("label", sort=False)):
         ax.plot(g.rho_rel_smooth, g.rate_per_s, lw=1.5, color=f"C{i}", label=pretty(label))
@@ -251,7 +143,7 @@ def plot_rate(table: pd.DataFrame, path_png) -> None:
             va="top", fontsize=8)
     ax.legend(loc="upper right")
     ax.grid(alpha=0.3)
-    _save(fig, path_png)
+    save_figure(fig, path_png)
 
 
 # --- Fig. 10: sintering window, simulated vs measured ---------------------------------------------
@@ -283,7 +175,7 @@ def sintering_table(runs: dict[str, pd.DataFrame], measured: dict[str, pd.DataFr
 
 def plot_sintering(table: pd.DataFrame, path_png) -> None:
     """Fig. 10: one panel per run, simulated line and measured points with error bars."""
-    plt = _plt()
+    plt = pyplot()
     labels = list(dict.fromkeys(table.label))
     fig, axes = plt.subplots(1, len(labels), figsize=(4.6 * len(labels), 4.2), squeeze=False, sharey=True)
     for i, (ax, label) in enumerate(zip(axes[0], labels)):
@@ -299,7 +191,7 @@ def plot_sintering(table: pd.DataFrame, path_png) -> None:
         ax.legend(loc="best")
     axes[0][0].set_ylabel(r"relative density $\rho_{rel}$ [-]")
     fig.suptitle("Density evolution during sintering (heating + hold), Fig. 10")
-    _save(fig, path_png)
+    save_figure(fig, path_png)
 
 
 # --- Fig. 3 / Fig. 11: pictures of the specimen -------------------------------------------------------
@@ -339,7 +231,7 @@ def _marker_area(radius, length, axes_pt=330.0):
 def plot_specimen(table: pd.DataFrame, path_png) -> None:
     """Fig. 3: 3D view (marker area scaled with the radius) and a mid-plane section (circles of
     the true cut radius), coloured by phase."""
-    plt = _plt()
+    plt = pyplot()
     from matplotlib.patches import Circle
     box = table.attrs["box_um"]
     ax_n = table.attrs.get("section_axis", "z")
@@ -376,7 +268,7 @@ def plot_specimen(table: pd.DataFrame, path_png) -> None:
                loc="upper right", fontsize=8)
     step = table.attrs.get("step")
     fig.suptitle("DEM specimen of NiAl–Al$_2$O$_3$ (Fig. 3)" + (f", step {step}" if step is not None else ""))
-    _save(fig, path_png)
+    save_figure(fig, path_png)
 
 
 def network_table(atoms: pd.DataFrame, contacts: pd.DataFrame, box: dict, phase_names=mm.PHASE_NAMES) -> pd.DataFrame:
@@ -410,7 +302,7 @@ def network_table(atoms: pd.DataFrame, contacts: pd.DataFrame, box: dict, phase_
 
 def plot_network(table: pd.DataFrame, path_png) -> None:
     """Fig. 11: the contact network, segments between the centres coloured by pair type."""
-    plt = _plt()
+    plt = pyplot()
     from mpl_toolkits.mplot3d.art3d import Line3DCollection
     fig = plt.figure(figsize=(7, 6.4))
     ax = fig.add_subplot(projection="3d")
@@ -435,7 +327,7 @@ def plot_network(table: pd.DataFrame, path_png) -> None:
     ax.set_title("Network of particle connections (Fig. 11)" + (f", step {step}" if step is not None else "")
                  + f"\n{table.attrs.get('skipped_periodic', 0)} contacts across the periodic boundary not drawn",
                  fontsize=10)
-    _save(fig, path_png)
+    save_figure(fig, path_png)
 
 
 # --- Fig. 12, 13, 15: measures vs rho_rel ---------------------------------------------------------
@@ -455,7 +347,7 @@ VS_DENSITY_STAGES = (1, 2, 3)    # loading and sintering: rho_rel grows; cooling
 def vs_density_table(table: pd.DataFrame, kind: str, phase_names=mm.PHASE_NAMES,
                      stages=VS_DENSITY_STAGES) -> pd.DataFrame:
     """Columns step, stage, time_min, rho_rel and the ``kind`` columns of a
-    :func:`liggghts_sinter.cycle.micromechanics_table` (kind: contacts, coord, neck or eq), per pair type
+    :func:`liggghts_sinter.compute.statistics.micromechanics_table` (kind: contacts, coord, neck or eq), per pair type
     (per phase for coord) and all, for the snapshots of ``stages`` (default compaction, heating,
     hold, as the paper's figures; None: all). attrs: kind, labels (the plotted columns' labels), stages."""
     labels = (list(phase_names.values()) if kind == "coord" else list(mm.pair_labels(phase_names).values())) + ["all"]
@@ -471,7 +363,7 @@ def vs_density_table(table: pd.DataFrame, kind: str, phase_names=mm.PHASE_NAMES,
 
 def plot_vs_density(table: pd.DataFrame, path_png, ylabel=None, title=None) -> None:
     """Fig. 12a/12b/13/15: one line (in time order) per pair type / phase and all, vs rho_rel."""
-    plt = _plt()
+    plt = pyplot()
     kind = table.attrs["kind"]
     name = next((k for k, v in _VS_DENSITY.items() if v[0] == kind), None)
     ylabel = ylabel or (_VS_DENSITY[name][1] if name else kind)
@@ -488,7 +380,7 @@ def plot_vs_density(table: pd.DataFrame, path_png, ylabel=None, title=None) -> N
     ax.set_title(title, fontsize=11)
     ax.legend()
     ax.grid(alpha=0.3)
-    _save(fig, path_png)
+    save_figure(fig, path_png)
 
 
 # --- Fig. 14: neck histograms at three moments -------------------------------------------------------
@@ -497,7 +389,7 @@ def neck_histogram_table(snapshots: list[tuple], bins=mm.NECK_BINS, phase_names=
                          neck_states=None) -> pd.DataFrame:
     """Fig. 14: long table, one block per moment: moment (a, b, c ...), target_rho, step, stage,
     rho_rel, bin_lo, bin_hi and the number of contacts per pair type and all in each a/r_min bin
-    (:func:`liggghts_sinter.micromechanics.neck_histograms`). ``snapshots``: (target_rho, step, stage,
+    (:func:`liggghts_sinter.compute.micromechanics.neck_histograms`). ``snapshots``: (target_rho, step, stage,
     rho_rel, atoms, contacts) per moment."""
     parts = []
     for i, (target, step, stage, rho, atoms, contacts) in enumerate(snapshots):
@@ -517,7 +409,7 @@ def neck_histogram_table(snapshots: list[tuple], bins=mm.NECK_BINS, phase_names=
 
 def plot_neck_histograms(table: pd.DataFrame, path_png) -> None:
     """Fig. 14: one panel per moment, step histograms of a/r_min per pair type and all."""
-    plt = _plt()
+    plt = pyplot()
     moments = list(dict.fromkeys(table.moment))
     labels = table.attrs.get("labels") or [c for c in table.columns if c not in
                                            ("moment", "target_rho", "step", "stage", "rho_rel", "bin_lo", "bin_hi",
@@ -540,13 +432,13 @@ def plot_neck_histograms(table: pd.DataFrame, path_png) -> None:
         ax.grid(alpha=0.3)
     axes[0][0].legend()
     fig.suptitle("Distribution of normalized neck radii (Fig. 14)")
-    _save(fig, path_png)
+    save_figure(fig, path_png)
 
 
 # --- residual stresses -----------------------------------------------------------------------------
 
 def residual_stress_table(atoms: pd.DataFrame, phase_names=mm.PHASE_NAMES, step=None, stage=None) -> pd.DataFrame:
-    """Volume-averaged stress per phase and all (:func:`liggghts_sinter.micromechanics.residual_stress_by_phase`:
+    """Volume-averaged stress per phase and all (:func:`liggghts_sinter.compute.micromechanics.residual_stress_by_phase`:
     sum of stress x volume over sum of volumes, tension positive) in MPa: columns phase, xx_MPa .. yz_MPa,
     hydrostatic_MPa, count, step, stage."""
     s = mm.residual_stress_by_phase(atoms, phase_names)
@@ -561,7 +453,7 @@ def residual_stress_table(atoms: pd.DataFrame, phase_names=mm.PHASE_NAMES, step=
 
 def plot_residual_stress(table: pd.DataFrame, path_png) -> None:
     """Bar chart of the mean residual stress components [MPa] per phase."""
-    plt = _plt()
+    plt = pyplot()
     comps = [*mm.STRESS_COMPONENTS, "hydrostatic"]
     x = np.arange(len(comps))
     n = len(table)
@@ -579,4 +471,4 @@ def plot_residual_stress(table: pd.DataFrame, path_png) -> None:
     ax.set_title(f"Residual stress per phase, step {r0.step} {stage}".rstrip())
     ax.legend()
     ax.grid(alpha=0.3, axis="y")
-    _save(fig, path_png)
+    save_figure(fig, path_png)

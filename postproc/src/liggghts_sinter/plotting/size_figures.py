@@ -1,23 +1,20 @@
-"""Figures of the paper (Nosewicz, Rojek et al., Materials 2019) from liggghts_sinter data.
-
-Each figure is a table (DataFrame) plus a plot drawn only from that table;
-:func:`write_figure` saves both, so ``name.csv`` holds exactly the plotted numbers.
+"""Particle size figures of the paper (Nosewicz, Rojek et al., Materials 2019): a table plus a
+plot drawn only from it (:func:`liggghts_sinter.plotting.common.write_figure` writes both).
 
 * Fig. 4 / Fig. 5: particle size distribution of each phase and of the mixture, by number
   and by volume (:func:`size_distribution`, :func:`plot_size_distribution`).
 """
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pandas as pd
 
-from .readers import require_columns
+from ..compute.micromechanics import PHASE_NAMES
+from ..readers import require_columns
+from .common import pyplot, save_figure
 
-__all__ = ["PHASE_NAMES", "size_distribution", "plot_size_distribution", "write_figure"]
+__all__ = ["size_distribution", "plot_size_distribution"]
 
-PHASE_NAMES = {1: "NiAl", 2: "Al2O3"}
 MIXTURE = "mixture"
 
 
@@ -72,9 +69,7 @@ def _groups(table: pd.DataFrame) -> list[str]:
 def plot_size_distribution(table: pd.DataFrame, path_png) -> None:
     """Two panels from a :func:`size_distribution` table: number fraction (Fig. 4) and volume
     fraction (Fig. 5) per diameter bin, one bar per group (phases and mixture) side by side."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     require_columns(table, ["bin_lo_um", "bin_hi_um"], "size distribution table")
     groups = _groups(table)
     if not groups:
@@ -90,17 +85,4 @@ def plot_size_distribution(table: pd.DataFrame, path_png) -> None:
         ax.set_title(f"Particle size distribution {title}")
         ax.set_xlim(lo[0], hi[-1])
         ax.legend()
-    fig.tight_layout()
-    fig.savefig(path_png, dpi=120)
-    plt.close(fig)
-
-
-def write_figure(table: pd.DataFrame, out_dir, name: str, plot=plot_size_distribution) -> tuple[Path, Path]:
-    """Write ``out_dir/name.csv`` (the table: exactly the plotted numbers) and ``out_dir/name.png``
-    drawn by ``plot(table, path_png)`` (default :func:`plot_size_distribution`). Returns the paths."""
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    csv, png = out / f"{name}.csv", out / f"{name}.png"
-    table.to_csv(csv, index=False)
-    plot(table, png)
-    return csv, png
+    save_figure(fig, path_png, dpi=120)

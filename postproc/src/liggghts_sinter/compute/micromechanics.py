@@ -27,7 +27,7 @@ from itertools import combinations
 import numpy as np
 import pandas as pd
 
-from .readers import require_columns
+from ..readers import require_columns
 
 __all__ = [
     "PHASE_NAMES", "BOND_STATE", "NECK_BINS", "STRESS_COMPONENTS",

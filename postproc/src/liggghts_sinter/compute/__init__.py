@@ -1,0 +1,3 @@
+"""Computing, no plotting: :mod:`.micromechanics` (one snapshot: contacts, coordination Eq. 17-18,
+necks, equilibrium contacts, residual stresses) and :mod:`.statistics` (a run: the snapshot
+table, the Fig. 14 moments, the densification rate)."""

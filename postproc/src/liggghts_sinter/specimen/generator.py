@@ -1,0 +1,162 @@
+"""The generator run (Nosewicz et al., Materials 2019, Sec. 3.1): sizes and loose packing as a data
+file (:func:`make_loose`), then LIGGGHTS (the package's ``lammps/in.generate``) contracts the
+periodic box isotropically to the target packing fraction and relaxes it, and the dense specimen
+is checked (:func:`liggghts_sinter.specimen.packing.analyse_specimen`). :func:`generate` runs the
+whole procedure (CLI: ``liggghts-sinter generate``). The material include file and the LIGGGHTS
+binary are passed in (no path of the repository is assumed).
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import subprocess
+import time
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..readers import read_data_box
+from .data_file import write_data
+from .packing import CONTACT_GAP, FABRIC_MIN, analyse_specimen, loose_packing
+from .sizes import TABLE1_PHASES, format_statistics, generate_sizes, size_statistics
+
+__all__ = ["GENERATE_SCRIPT", "DAMPING_STEPS", "VTOL", "rayleigh_time", "time_step", "make_loose",
+           "liggghts_binary", "run_generate", "generate"]
+
+#: the LIGGGHTS input of the compaction, package data of liggghts_sinter
+GENERATE_SCRIPT = resources.files("liggghts_sinter") / "lammps" / "in.generate"
+DAMPING_STEPS = 200     # m(mean diameter) / gamma in time steps (fix viscous), see in.generate
+VTOL = 1e-4             # relaxation: r.m.s. velocity [m/s] at mass_scale 1 (/ sqrt(mass_scale))
+
+
+def rayleigh_time(diameter: float, density: float, E: float, nu: float) -> float:
+    """Rayleigh wave time pi r sqrt(rho/G) / (0.1631 nu + 0.8766) of a sphere [s]."""
+    G = E / (2 * (1 + nu))
+    return math.pi * diameter / 2 * math.sqrt(density / G) / (0.1631 * nu + 0.8766)
+
+
+def time_step(df: pd.DataFrame, phases=TABLE1_PHASES, mass_scale: float = 1.0, fraction: float = 0.15) -> float:
+    """``fraction`` of the smallest Rayleigh time over the particles of df (per phase's smallest)."""
+    by_type = {p["type"]: p for p in phases}
+    return fraction * min(rayleigh_time(g.diameter_um.min() * 1e-6, by_type[t]["density"] * mass_scale,
+                                        by_type[t]["E"], by_type[t]["nu"]) for t, g in df.groupby("type"))
+
+
+def make_loose(out_dir, phases=TABLE1_PHASES, scale: float = 1.0, seed: int = 1, phi_loose: float = 0.3,
+               mass_scale: float = 1.0, phi: float = 0.60) -> dict:
+    """Sizes + loose packing: writes out_dir/loose.data and out_dir/sizes.csv (id, type,
+    diameter_um). Returns dict(sizes, box, positions, dt, gamma, vtol): the time step (0.15 x
+    the smallest Rayleigh time), fix viscous coefficient (DAMPING_STEPS rule) and relaxation
+    tolerance for in.generate. ValueError if the largest particle is not below half the edge
+    of the box compacted to ``phi`` (it would touch two periodic images of one neighbour)."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    sizes = generate_sizes(phases, scale=scale, seed=seed)
+    d = sizes.diameter_um.to_numpy() * 1e-6
+    L_dense = (np.sum(np.pi * d ** 3 / 6) / phi) ** (1 / 3)
+    if d.max() >= L_dense / 2:
+        raise ValueError(f"largest particle ({d.max() * 1e6:.2f} um) is not below half the compacted box edge "
+                         f"({L_dense * 1e6 / 2:.2f} um at phi = {phi}): use a larger scale or another seed")
+    rng = np.random.default_rng([seed, 1])          # placement: own stream, still seed-determined
+    L, pos = loose_packing(d, phi_loose, rng)
+    rho = {p["type"]: p["density"] for p in phases}
+    write_data(out / "loose.data", L, pos, d, sizes.type.to_numpy(), rho, mass_scale=mass_scale)
+    sizes[["id", "type", "diameter_um"]].to_csv(out / "sizes.csv", index=False)
+    dt = time_step(sizes, phases, mass_scale)
+    rho_mean = np.average([rho[t] for t in sizes.type], weights=d ** 3) * mass_scale
+    gamma = rho_mean * np.pi / 6 * d.mean() ** 3 / (DAMPING_STEPS * dt)
+    return dict(sizes=sizes, box=L, positions=pos, dt=dt, gamma=gamma, vtol=VTOL / math.sqrt(mass_scale))
+
+
+def liggghts_binary(liggghts=None) -> Path:
+    """The LIGGGHTS executable: ``liggghts`` if given, else env LIGGGHTS_BIN, else ``liggghts`` on
+    PATH; FileNotFoundError naming what was tried."""
+    candidate = liggghts or os.environ.get("LIGGGHTS_BIN") or shutil.which("liggghts")
+    if not candidate or not Path(candidate).is_file():
+        raise FileNotFoundError(f"no LIGGGHTS binary ({candidate or 'liggghts not on PATH, LIGGGHTS_BIN unset'}): "
+                                "give --liggghts PATH (e.g. build/bin/liggghts) or set LIGGGHTS_BIN")
+    return Path(candidate)
+
+
+def run_generate(out_dir, matfile, liggghts=None, phi: float = 0.60, nprocs: int = 1,
+                 variables: dict | None = None, timeout: float | None = None):
+    """Run the package's ``lammps/in.generate`` (:data:`GENERATE_SCRIPT`) on out_dir/loose.data with
+    the material include file ``matfile`` (e.g. examples/materials/nial_al2o3.in of the
+    repository) and the binary :func:`liggghts_binary` (mpirun if nprocs > 1); writes
+    out_dir/dense.{restart,data,dump} and out_dir/log.liggghts. ``variables``: further -var
+    values (dt, gamma, vtol, ncompact, ...). Returns the subprocess result; RuntimeError if
+    the run fails, FileNotFoundError for a missing binary or material file."""
+    out = Path(out_dir).resolve()
+    binary = liggghts_binary(liggghts)
+    matfile = Path(matfile).resolve()
+    if not matfile.is_file():
+        raise FileNotFoundError(f"no material file {matfile} (give --matfile, e.g. examples/materials/nial_al2o3.in)")
+    v = {"data": out / "loose.data", "out": out / "dense", "phi": phi, "matfile": matfile}
+    v.update(variables or {})
+    with resources.as_file(GENERATE_SCRIPT) as script:
+        cmd = [str(binary), "-in", str(script), "-log", str(out / "log.liggghts"), "-echo", "none"]
+        for k, x in v.items():
+            cmd += ["-var", k, str(x)]
+        if nprocs > 1:
+            cmd = [shutil.which("mpirun") or "mpirun", "-np", str(nprocs)] + cmd
+        env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+        proc = subprocess.run(cmd, cwd=out, env=env, capture_output=True, text=True, errors="replace",
+                              timeout=timeout)
+    text = proc.stdout + proc.stderr
+    if proc.returncode != 0 or any(line.startswith("ERROR") for line in text.splitlines()):
+        raise RuntimeError(f"LIGGGHTS failed (exit {proc.returncode}) in {out}:\n" + "\n".join(text.splitlines()[-20:]))
+    return proc
+
+
+def generate(out_dir, phases=TABLE1_PHASES, scale: float = 1.0, seed: int = 1, phi_loose: float = 0.3,
+             phi: float = 0.60, mass_scale: float = 1.0, compact: bool = True, nprocs: int = 1,
+             ncell: int = 3, gap: float = CONTACT_GAP, variables: dict | None = None, log=print,
+             matfile=None, liggghts=None) -> dict:
+    """The procedure of Sec. 3.1: sizes and loose packing (:func:`make_loose`), then with
+    ``compact`` the LIGGGHTS compaction (:func:`run_generate` with ``matfile`` and ``liggghts``,
+    both needed then) and :func:`analyse_specimen`.
+    Writes out_dir/checks.json and returns its content (statistics, timings, checks, ``ok``)."""
+    out = Path(out_dir)
+    if compact:                    # fail before the sizes and the packing are made
+        liggghts = liggghts_binary(liggghts)
+        if matfile is None or not Path(matfile).is_file():
+            raise FileNotFoundError(f"no material file {matfile} (give --matfile, e.g. examples/materials/nial_al2o3.in)")
+    t0 = time.perf_counter()
+    loose = make_loose(out, phases, scale, seed, phi_loose, mass_scale, phi)
+    stats = size_statistics(loose["sizes"], phases, scale)
+    res = dict(scale=scale, seed=seed, phi_loose=phi_loose, phi=phi, mass_scale=mass_scale,
+               particles=len(loose["sizes"]), dt=loose["dt"], gamma=loose["gamma"], vtol=loose["vtol"],
+               statistics=json.loads(stats.to_json(orient="index")), time_loose_s=time.perf_counter() - t0)
+    log(f"{out / 'loose.data'}: {len(loose['sizes'])} particles, box {loose['box'] * 1e6:.2f} um, phi {phi_loose}")
+    log(format_statistics(stats))
+    ok = True
+    if compact:
+        t1 = time.perf_counter()
+        rho = {p["type"]: p["density"] for p in TABLE1_PHASES}    # a pure powder has one of them
+        rho.update({p["type"]: p["density"] for p in phases})
+        v = dict(dt=loose["dt"], gamma=loose["gamma"], vtol=loose["vtol"], rho1=rho[1], rho2=rho[2],
+                 **(variables or {}))
+        proc = run_generate(out, matfile, liggghts, phi, nprocs, v)
+        res["time_compact_s"] = time.perf_counter() - t1
+        res["relaxed"] = "WARNING: not relaxed" not in proc.stdout
+        checks = analyse_specimen(out / "dense.dump", read_data_box(out / "dense.data"), ncell=ncell, gap=gap)
+        res.update(checks)
+        res["atoms_lost"] = len(loose["sizes"]) - checks["atoms"]
+        ok = (res["relaxed"] and res["isotropic"] and res["uniform"] and res["atoms_lost"] == 0
+              and abs(checks["packing_fraction"] - phi) <= 0.02)
+        log(f"compaction ({nprocs} rank(s)): {res['time_compact_s']:.1f} s, relaxed: {res['relaxed']}, "
+            f"packing fraction {checks['packing_fraction']:.4f} (target {phi}), atoms lost {res['atoms_lost']}")
+        log(f"isotropy: fabric ratio {checks['fabric_ratio']:.3f} over {checks['contacts']} contacts "
+            f"(gap < {gap:g} (ri+rj); coordination {checks['coordination']:.2f}; {checks['overlaps']} overlaps, "
+            f"ratio {checks['fabric_ratio_overlaps']:.3f}), required >= {FABRIC_MIN}: {checks['isotropic']}")
+        log(f"uniformity ({ncell}^3 cells): Al2O3 fraction {checks['ceramic_fraction']:.4f}, cells "
+            f"{checks['cell_fraction_min']:.3f} .. {checks['cell_fraction_max']:.3f}, std {checks['cell_fraction_std']:.4f} "
+            f"(random mixture {checks['random_mixture_std']:.4f}; band +-{checks['band']:.3f}): {checks['uniform']}")
+    res["ok"] = bool(ok)
+    res["time_total_s"] = time.perf_counter() - t0
+    (out / "checks.json").write_text(json.dumps(res, indent=1))
+    return res

@@ -1,0 +1,221 @@
+"""Live progress of a running hot-press cycle: follow its growing ``log.lammps`` and show one line.
+
+The line (:func:`status_line`) has the stage, T [°C], rho_rel, the fraction of the cycle done
+(thermo column ``progress``: program time / cycle time), the elapsed wall time, an ETA and the
+CPU time LAMMPS expects the current stage to need still (``cpuremain``, column ``cpu_left``).
+ETA = (1 - progress) / rate, the rate of progress over the last :data:`RATE_WINDOW_S` seconds
+of wall time: an estimate at the current speed (stages differ in cost per process time).
+
+On a terminal the line is rewritten in place (``\\r``); otherwise (CI, a file) a plain line is
+printed every ``interval`` seconds. The watch ends when the run ends: the log's ``Total wall
+time`` line, an ``ERROR`` line, or (with ``pid``) the process is gone; the last line is then
+printed once more. Thermo column names come from :mod:`liggghts_sinter.cycle`.
+"""
+from __future__ import annotations
+
+import os
+import shutil
+import sys
+import time
+from collections import deque
+from datetime import datetime
+from pathlib import Path
+
+from .cycle import STAGE_NAMES, short_thermo_name
+
+__all__ = ["LogFollower", "ThermoState", "ProgressRate", "status_line", "watch", "RATE_WINDOW_S"]
+
+RATE_WINDOW_S = 120.0      # wall time over which the rate of progress is measured
+BAR_WIDTH = 20
+
+
+class LogFollower:
+    """The complete lines appended to a (growing) text file since the last call."""
+
+    def __init__(self, path):
+        self.path = Path(path)
+        self._f = None
+        self._partial = b""
+
+    def new_lines(self) -> list[str]:
+        if self._f is None:
+            try:
+                self._f = open(self.path, "rb")
+            except FileNotFoundError:
+                return []
+        data = self._partial + self._f.read()
+        *lines, self._partial = data.split(b"\n")      # the last piece has no newline yet
+        return [line.decode("utf-8", "replace") for line in lines]
+
+    def close(self) -> None:
+        if self._f is not None:
+            self._f.close()
+
+
+class ThermoState:
+    """What the log has said so far: the latest value of every thermo column (short names, merged
+    over blocks), the start of the first run, the end of the run and any ERROR line."""
+
+    def __init__(self):
+        self.values: dict[str, float] = {}
+        self.rows = 0
+        self.started: datetime | None = None
+        self.total_wall_s: float | None = None
+        self.error: str | None = None
+        self._columns: list[str] | None = None
+
+    @property
+    def finished(self) -> bool:
+        return self.total_wall_s is not None
+
+    def feed(self, line: str) -> bool:
+        """Take one log line; True if it was a thermo row."""
+        words = line.split()
+        if not words:
+            return False
+        if words[0] == "Step":
+            self._columns = [short_thermo_name(w) for w in words]
+        elif line.startswith("Loop time of"):
+            self._columns = None
+        elif line.startswith("Setting up run at") and self.started is None:
+            try:                                  # LAMMPS prints ctime(): "Wed Dec 16 10:01:12 2026"
+                self.started = datetime.strptime(" ".join(words[4:9]), "%a %b %d %H:%M:%S %Y")
+            except ValueError:
+                pass
+        elif line.startswith("Total wall time:"):
+            h, m, s = (int(x) for x in words[3].split(":"))
+            self.total_wall_s = 3600.0 * h + 60.0 * m + s
+        elif words[0].startswith("ERROR"):
+            self.error = line.strip()
+        elif self._columns is not None and len(words) == len(self._columns):
+            try:
+                row = [float(w) for w in words]
+            except ValueError:
+                return False
+            self.values.update(zip(self._columns, row))
+            self.rows += 1
+            return True
+        return False
+
+
+class ProgressRate:
+    """Rate of ``progress`` per wall second over the last ``window`` seconds, and the ETA from it."""
+
+    def __init__(self, window: float = RATE_WINDOW_S):
+        self.window = window
+        self._samples: deque[tuple[float, float]] = deque()
+
+    def add(self, t: float, progress: float) -> None:
+        self._samples.append((t, progress))
+        while len(self._samples) > 2 and t - self._samples[1][0] >= self.window:
+            self._samples.popleft()
+
+    def eta(self) -> float | None:
+        """Seconds to progress 1 at the current rate; None until the rate is measurable."""
+        if len(self._samples) < 2:
+            return None
+        (t0, p0), (t1, p1) = self._samples[0], self._samples[-1]
+        if t1 - t0 <= 0 or p1 <= p0:
+            return None
+        return max(0.0, (1.0 - p1) * (t1 - t0) / (p1 - p0))
+
+
+def _hms(seconds: float | None) -> str:
+    if seconds is None or seconds != seconds:
+        return "--:--:--"
+    s = int(round(seconds))
+    return f"{s // 3600}:{s // 60 % 60:02d}:{s % 60:02d}"
+
+
+def status_line(values: dict, elapsed_s: float | None, eta_s: float | None, bar: bool = True) -> str:
+    """One line: stage, T, rho_rel, progress (with a text bar), elapsed, ETA, stage CPU left."""
+    if "stage" in values:
+        stage = int(round(values["stage"]))
+        parts = [f"stage {stage} {STAGE_NAMES.get(stage, '?')}"]
+    else:
+        parts = ["stage -"]
+    parts.append(f"T {values['T_C']:.0f} °C" if "T_C" in values else "T -")
+    parts.append(f"ρ_rel {values['rho_rel']:.4f}" if "rho_rel" in values else "ρ_rel -")
+    if "progress" in values:
+        p = min(max(values["progress"], 0.0), 1.0)
+        done = int(round(p * BAR_WIDTH))
+        parts.append((f"[{'#' * done}{'-' * (BAR_WIDTH - done)}] " if bar else "") + f"{100 * p:5.1f} %")
+    parts.append(f"elapsed {_hms(elapsed_s)}")
+    parts.append(f"ETA {_hms(eta_s)}")
+    if "cpu_left" in values:
+        parts.append(f"stage CPU left {_hms(values['cpu_left'])}")
+    return " | ".join(parts)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    try:                                    # a zombie (exited, not yet reaped) has ended too
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except (OSError, IndexError):
+        return True
+
+
+def watch(log, pid: int | None = None, interval: float | None = None, poll: float = 1.0,
+          wait_s: float = 60.0, out=None, clock=time.time) -> int:
+    """Follow ``log`` until the run ends (see the module docstring); returns 0 if the log ended
+    normally, 1 if it has an ERROR or the process ended without the log's end, 2 if the log
+    never appeared (within ``wait_s`` without ``pid``, or before the process ended).
+    ``interval``: seconds between lines when ``out`` is not a terminal (default 30; on a
+    terminal the line is rewritten every ``poll`` seconds)."""
+    out = out or sys.stdout
+    tty = out.isatty()
+    interval = poll if tty else (30.0 if interval is None else interval)
+    follower, state, rate = LogFollower(log), ThermoState(), ProgressRate()
+    t_start = clock()
+    last_print = None
+    try:
+        while True:
+            gone = pid is not None and not _alive(pid)     # before reading: catch its last lines
+            for line in follower.new_lines():
+                if state.feed(line) and "progress" in state.values:
+                    rate.add(clock(), state.values["progress"])
+            now = clock()
+            ended = state.finished or state.error is not None or gone
+            if state.rows == 0 and not ended:
+                if pid is None and now - t_start > wait_s and not follower.path.exists():
+                    print(f"ERROR: no log {follower.path} after {wait_s:g} s", file=sys.stderr)
+                    return 2
+                time.sleep(poll)
+                continue
+            if state.finished:
+                elapsed = state.total_wall_s
+            elif state.started is not None:
+                elapsed = (datetime.now() - state.started).total_seconds()
+            else:
+                elapsed = now - t_start
+            if ended or last_print is None or now - last_print >= interval:
+                line = status_line(state.values, elapsed, 0.0 if state.finished else rate.eta())
+                if tty:
+                    width = shutil.get_terminal_size().columns
+                    out.write("\r" + line[:max(width - 1, 20)] + "\x1b[K" + ("\n" if ended else ""))
+                else:
+                    out.write(line + "\n")
+                out.flush()
+                last_print = now
+            if ended:
+                break
+            time.sleep(poll)
+    finally:
+        follower.close()
+    if state.error is not None:
+        print(f"ERROR: the run stopped: {state.error}", file=sys.stderr)
+        return 1
+    if state.rows == 0:
+        print(f"ERROR: the process ended before {follower.path} had a thermo row", file=sys.stderr)
+        return 2
+    if not state.finished:
+        print(f"ERROR: the process ended without the end of {follower.path} (no 'Total wall time')",
+              file=sys.stderr)
+        return 1
+    return 0
