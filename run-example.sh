@@ -4,7 +4,8 @@
 # 1400 degC / 30 min / 30 MPa (examples/hot_press/in.cycle) on NP MPI ranks, and its report.
 #   ./run-example.sh [OUTPUT_DIR]            (default out/hot_press; NP=2, SCALE=1, SEED=1)
 #   NP=2 SCALE=0.3 ./run-example.sh out/small   (a reduced specimen: faster, see README)
-# Extra cycle variables pass through CYCLE_VARS, e.g. CYCLE_VARS="-var Ts 1350".
+# Extra cycle variables pass through CYCLE_VARS, e.g. CYCLE_VARS="-var Ts 1350"; LIGGGHTS_BIN another binary.
+# While the cycle runs, one line shows its stage, T, rho_rel, elapsed time and ETA (liggghts-sinter watch).
 set -euo pipefail
 repo=$(cd "$(dirname "$0")" && pwd)
 out=$(realpath -m "${1:-$repo/out/hot_press}")
@@ -16,26 +17,40 @@ bash "$repo/scripts/setup.sh"
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 mkdir -p "$out"
 
+liggghts=${LIGGGHTS_BIN:-$repo/build/bin/liggghts}
+matfile="$repo/examples/materials/nial_al2o3.in"
+
 spec="$out/specimen"
 if [ ! -f "$spec/dense.data" ]; then
   echo "== specimen (Table 1, scale $scale, seed $seed) -> $spec"
-  "$py" -m liggghts_sinter generate --out "$spec" --scale "$scale" --seed "$seed" --mass-scale 1e10 --np "$np"
+  "$py" -m liggghts_sinter generate --out "$spec" --scale "$scale" --seed "$seed" --mass-scale 1e10 --np "$np" \
+    --matfile "$matfile" --liggghts "$liggghts"
 fi
 
-echo "== hot-press cycle on $np rank(s) -> $out (progress: tail -f $out/log.lammps)"
+echo "== hot-press cycle on $np rank(s) -> $out (screen output: $out/screen.txt)"
 start=$(date +%s)
 cp "$repo/examples/hot_press/in.cycle" "$out/in.cycle"     # the run reads its own copy (provenance)
+rm -f "$out/log.lammps"                                     # in.cycle appends (for resume): start afresh
+# the cycle in the background, its progress line in the foreground (liggghts-sinter watch)
 # shellcheck disable=SC2086
-if ! mpirun -np "$np" "$repo/build/bin/liggghts" -in "$out/in.cycle" \
-     -var specimen "$spec/dense.data" -var out "$out" \
-     -var matfile "$repo/examples/materials/nial_al2o3.in" ${CYCLE_VARS:-} \
-     -log none -echo none > "$out/screen.txt" 2>&1; then
-  echo "ERROR: the cycle run failed; last lines of $out/screen.txt:" >&2
+mpirun -np "$np" "$liggghts" -in "$out/in.cycle" \
+  -var specimen "$spec/dense.data" -var out "$out" \
+  -var matfile "$matfile" ${CYCLE_VARS:-} \
+  -log none -echo none > "$out/screen.txt" 2>&1 &
+cycle_pid=$!
+trap 'kill "$cycle_pid" 2>/dev/null || true' INT TERM
+"$py" -m liggghts_sinter watch "$out/log.lammps" --pid "$cycle_pid" || true
+status=0
+wait "$cycle_pid" || status=$?
+trap - INT TERM
+if [ "$status" != 0 ] || grep -q "^ERROR" "$out/screen.txt"; then
+  echo "ERROR: the cycle run failed (exit $status); last lines of $out/screen.txt:" >&2
   grep -m1 "^ERROR" "$out/screen.txt" >&2 || tail -15 "$out/screen.txt" >&2
   exit 1
 fi
 echo "== cycle finished in $(( $(date +%s) - start )) s wall time"
 grep -E "^residual stress|^cycle finished" "$out/screen.txt" || true
 
+echo "== report (key numbers of this run, seed $seed)"
 "$py" -m liggghts_sinter report "$out" --out "$out/report"
-echo "== results in $out: log.lammps, particles.dump, contacts.dump, stage_*.restart; report in $out/report/report.md"
+echo "== results in $out: log.lammps, particles.dump, contacts.dump, stage_*.restart; report: $out/report/report.md"

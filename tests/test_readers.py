@@ -1,4 +1,4 @@
-"""Tests of liggghts_sinter.readers on small synthetic LIGGGHTS/LAMMPS files (needs `pip install -e postproc`)."""
+"""Tests of liggghts_sinter.readers on small synthetic LIGGGHTS/LAMMPS files."""
 
 import pickle
 import warnings
@@ -11,12 +11,17 @@ from liggghts_sinter import (
     UNITS,
     ReadError,
     TruncatedWarning,
+    frame_index,
     read_dump,
+    read_dump_frame,
     read_dump_frames,
     read_dump_last,
     read_dump_local,
+    read_dump_local_frame,
     read_dump_local_frames,
     read_dump_local_last,
+    read_dump_local_step,
+    read_dump_step,
     read_log,
     read_thermo,
     require_columns,
@@ -299,17 +304,93 @@ def test_units_table():
     assert UNITS["vx"] == "m/s" and UNITS["mass"] == "kg" and UNITS["Time"] == "s"
 
 
-def test_progress_without_tqdm_is_silent(write, monkeypatch):
-    import builtins
-    real_import = builtins.__import__
+def test_progress_bar_on_stderr_same_frames(write, capsys):
+    """progress=True draws a tqdm bar (stderr, over the file's bytes) and reads the same frames."""
+    path = write("dump.sinter", atoms_frame(5, ROWS) + atoms_frame(6, ROWS))
+    with_bar = read_dump_frames(path, progress=True)
+    err = capsys.readouterr().err
+    assert "dump.sinter" in err and "100%" in err
+    plain = read_dump_frames(path)
+    assert list(with_bar) == list(plain) == [5, 6]
+    pd.testing.assert_frame_equal(with_bar[6], plain[6])
 
-    def no_tqdm(name, *args, **kwargs):
-        if name == "tqdm":
-            raise ImportError(name)
-        return real_import(name, *args, **kwargs)
 
-    monkeypatch.setattr(builtins, "__import__", no_tqdm)
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        frames = read_dump_frames(write("dump.sinter", atoms_frame(5, ROWS)), progress=True)
-    assert list(frames) == [5]
+# --- frame index: one frame by a seek ------------------------------------------------------------
+
+def _rows(step, n):
+    """n atom rows whose values depend on step and row (so frames differ)."""
+    return [f"{i + 1} {1 + i % 2} {step * 1e-9 + i * 1e-7:.9e} {i * 2e-7:.9e} 0 1e-6 {step:.1f} 0 0 0 0 0 {i}"
+            for i in range(n)]
+
+
+def _dump(steps, n=7):
+    return "".join(atoms_frame(s, _rows(s, n + s // 100 % 3)) for s in steps)     # frames of different sizes
+
+
+def test_frame_k_by_seek_equals_full_scan(write):
+    steps = [0, 100, 200, 300, 400, 500, 600]
+    path = write("dump.sinter", _dump(steps))
+    scan = list(read_dump(path))
+    index = frame_index(path)
+    assert list(index.steps) == steps and len(index) == len(scan)
+    text = path.read_bytes()
+    for k, (step, box, atoms) in enumerate(scan):
+        # the offsets point at the ITEM: TIMESTEP lines, the line numbers count from 1
+        assert text[index.offsets[k]:].startswith(b"ITEM: TIMESTEP\n%d\n" % step)
+        assert text[:index.offsets[k]].count(b"\n") + 1 == index.lines[k]
+        got_step, got_box, got = read_dump_frame(path, k)
+        assert got_step == step and got_box == box
+        pd.testing.assert_frame_equal(got, atoms)
+        assert got.attrs == atoms.attrs
+        pd.testing.assert_frame_equal(read_dump_step(path, step)[2], atoms)
+    pd.testing.assert_frame_equal(read_dump_frame(path, -1)[2], scan[-1][2])
+    pd.testing.assert_frame_equal(read_dump_last(path)[2], scan[-1][2])
+    with pytest.raises(IndexError, match="out of range"):
+        read_dump_frame(path, len(steps))
+    with pytest.raises(ReadError, match="no complete frame at timestep 250; timesteps: 0, 100"):
+        read_dump_step(path, 250)
+
+
+def test_frame_index_is_cached_and_rebuilt_when_the_file_grows(write, monkeypatch):
+    import liggghts_sinter.readers.dump as dump
+    path = write("dump.sinter", _dump([0, 100]))
+    builds = []
+    real = dump._build_index
+    monkeypatch.setattr(dump, "_build_index", lambda *a: builds.append(1) or real(*a))
+    first = frame_index(path)
+    assert frame_index(path) is first and len(builds) == 1         # cached: same size and mtime
+    assert read_dump_last(path)[0] == 100 and len(builds) == 1
+    with open(path, "a") as f:                                      # the run writes another frame
+        f.write(_dump([200]))
+    grown = frame_index(path)
+    assert len(builds) == 2 and list(grown.steps) == [0, 100, 200]
+    t, _, atoms = read_dump_last(path)
+    assert t == 200
+    pd.testing.assert_frame_equal(atoms, list(read_dump(path))[-1][2])
+
+
+def test_seek_keeps_error_lines_and_truncation(write):
+    bad = _rows(200, 3)
+    bad[1] = bad[1].replace("0 1e-6", "0 1e-6x")
+    path = write("dump.bad", _dump([0, 100]) + atoms_frame(200, bad))
+    index = frame_index(path)
+    with pytest.raises(ReadError, match=f"line {index.lines[2] + 10}") as err:    # 9 header lines + row 2
+        read_dump_frame(path, 2)
+    assert str(path) in str(err.value)
+    with pytest.raises(ReadError, match=f"line {index.lines[2] + 10}"):           # same line as a full scan
+        list(read_dump(path))
+    cut = write("dump.crash", _dump([0, 100, 200])[:-25])
+    with pytest.warns(TruncatedWarning, match="timestep 200 truncated"):
+        assert read_dump_frame(cut, 2) is None
+    with pytest.warns(TruncatedWarning):
+        assert read_dump_last(cut)[0] == 100
+
+
+def test_dump_local_frame_by_seek(write):
+    path = write("dump.local", LOCAL)
+    scan = read_dump_local_frames(path, int_columns=["c_cpgl[1]"])
+    for k, step in enumerate([1000, 2000]):
+        t, _, df = read_dump_local_frame(path, k, int_columns=["c_cpgl[1]"])
+        assert t == step
+        pd.testing.assert_frame_equal(df, scan[step])
+        pd.testing.assert_frame_equal(read_dump_local_step(path, step, int_columns=["c_cpgl[1]"])[2], scan[step])
