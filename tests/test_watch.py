@@ -30,7 +30,8 @@ class Tty(io.StringIO):
 
 
 def grow(path, pause=0.05):
-    """Write a cycle log the way LIGGGHTS does: header, rows of three stages, then the end."""
+    """Write a cycle log the way LIGGGHTS 3.8 does: header, rows of three stages (progress 0 -> 1),
+    each block closed by a 'Loop time' line with its finish time; no 'Total wall time' line."""
     with open(path, "w") as f:
         f.write("LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0)\n")
         f.write("Setting up run at Wed Dec 16 10:01:12 2026\n\n")
@@ -45,9 +46,9 @@ def grow(path, pause=0.05):
                 time.sleep(pause)
                 f.write("\n")          # the newline after a pause: the watcher must not read half a row
                 f.flush()
-            f.write(f"Loop time of 1.0 on 1 procs for 6000 steps with 495 atoms\n\n")
-        f.write("cycle finished: rho_rel 0.9 (Eq. 15), p_zz 0 Pa, T 20 degC\n")
-        f.write("Total wall time: 0:01:05\n")
+            f.write(f"Loop time of 1.0 on 1 procs for 6000 steps with 495 atoms, "
+                    f"finish time Wed Dec 16 10:0{stage}:17 2026\n\n")
+            f.flush()
 
 
 def test_watch_follows_a_growing_log_until_the_run_ends(tmp_path):
@@ -68,7 +69,7 @@ def test_watch_follows_a_growing_log_until_the_run_ends(tmp_path):
     stages = [re.search(r"stage (\d) (\w+)", l).groups() for l in lines]
     assert ("1", "compaction") in stages and stages[-1] == ("3", "hold")
     assert "T 1100 °C" in lines[-1] and "ρ_rel 0.9000" in lines[-1]
-    assert "elapsed 0:01:05" in lines[-1] and "ETA 0:00:00" in lines[-1]      # the log's total wall time
+    assert "elapsed 0:02:05" in lines[-1] and "ETA 0:00:00" in lines[-1]      # first start to last finish
     # every printed row is a complete one: no value of a half-written row
     assert all(re.search(r"ρ_rel 0\.\d{4} ", l) for l in lines)
 
@@ -105,7 +106,7 @@ def test_watch_of_a_process_that_dies_without_finishing(tmp_path, capsys):
     assert code == 1
     out, err = capsys.readouterr()
     assert "stage 2 heating" in out.splitlines()[-1]
-    assert err.startswith("ERROR:") and "Total wall time" in err
+    assert err.startswith("ERROR:") and "before the cycle was done (progress 30.0 %" in err
 
 
 def test_watch_stops_at_an_error_line(tmp_path, capsys):
@@ -142,3 +143,16 @@ def test_state_eta_and_line():
     line = status_line(s.values, 3725, 61, bar=False)
     assert line == ("stage 2 heating | T 650 °C | ρ_rel 0.7100 |  25.0 % | elapsed 1:02:05 | ETA 0:01:01 | "
                     "stage CPU left 0:01:30")
+
+
+def test_watch_with_pid_ends_when_the_process_ends(tmp_path):
+    """With --pid the watch waits for the process (in.cycle still writes after the last stage)."""
+    log = tmp_path / "log.lammps"
+    proc = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(1.5)"])
+    writer = threading.Thread(target=grow, args=(log, 0.01))
+    writer.start()
+    out = io.StringIO()
+    assert watch(log, pid=proc.pid, interval=0.0, poll=0.02, out=out) == 0
+    assert proc.poll() is not None                           # it did not stop before the process
+    writer.join()
+    assert "100.0 %" in out.getvalue().splitlines()[-1]

@@ -7,9 +7,10 @@ ETA = (1 - progress) / rate, the rate of progress over the last :data:`RATE_WIND
 of wall time: an estimate at the current speed (stages differ in cost per process time).
 
 On a terminal the line is rewritten in place (``\\r``); otherwise (CI, a file) a plain line is
-printed every ``interval`` seconds. The watch ends when the run ends: the log's ``Total wall
-time`` line, an ``ERROR`` line, or (with ``pid``) the process is gone; the last line is then
-printed once more. Thermo column names come from :mod:`liggghts_sinter.cycle`.
+printed every ``interval`` seconds. The watch ends when the run ends: with ``pid`` when that
+process is gone, without it when the cycle is done (progress 1 and its run block closed, or a
+``Total wall time`` line); at an ``ERROR`` line in any case. The last line is then printed once
+more. Thermo column names come from :mod:`liggghts_sinter.cycle`.
 """
 from __future__ import annotations
 
@@ -26,6 +27,7 @@ from .cycle import STAGE_NAMES, short_thermo_name
 __all__ = ["LogFollower", "ThermoState", "ProgressRate", "status_line", "watch", "RATE_WINDOW_S"]
 
 RATE_WINDOW_S = 120.0      # wall time over which the rate of progress is measured
+RATE_MIN_SPAN_S = 5.0      # no ETA from rows that arrived closer together than this
 BAR_WIDTH = 20
 
 
@@ -60,13 +62,31 @@ class ThermoState:
         self.values: dict[str, float] = {}
         self.rows = 0
         self.started: datetime | None = None
+        self.finished_at: datetime | None = None      # "finish time" of the last closed run block
         self.total_wall_s: float | None = None
         self.error: str | None = None
         self._columns: list[str] | None = None
 
     @property
-    def finished(self) -> bool:
-        return self.total_wall_s is not None
+    def cycle_done(self) -> bool:
+        """The cycle's program is complete: progress 1 and its run block closed, or the log's end."""
+        return self.total_wall_s is not None or (self._columns is None and self.values.get("progress", 0) >= 1 - 1e-9)
+
+    def elapsed(self, now: datetime) -> float | None:
+        """Wall seconds since the first run started: to ``now``, or to the log's end once the cycle is done."""
+        if self.total_wall_s is not None:
+            return self.total_wall_s
+        if self.started is None:
+            return None
+        end = self.finished_at if self.cycle_done and self.finished_at is not None else now
+        return (end - self.started).total_seconds()
+
+    @staticmethod
+    def _date(words: list[str]) -> datetime | None:
+        try:                                      # LAMMPS prints ctime(): "Wed Dec 16 10:01:12 2026"
+            return datetime.strptime(" ".join(words), "%a %b %d %H:%M:%S %Y")
+        except ValueError:
+            return None
 
     def feed(self, line: str) -> bool:
         """Take one log line; True if it was a thermo row."""
@@ -77,11 +97,10 @@ class ThermoState:
             self._columns = [short_thermo_name(w) for w in words]
         elif line.startswith("Loop time of"):
             self._columns = None
+            if "finish time" in line:             # LIGGGHTS: "..., finish time Wed Dec 16 10:01:26 2026"
+                self.finished_at = self._date(line.split("finish time", 1)[1].split()) or self.finished_at
         elif line.startswith("Setting up run at") and self.started is None:
-            try:                                  # LAMMPS prints ctime(): "Wed Dec 16 10:01:12 2026"
-                self.started = datetime.strptime(" ".join(words[4:9]), "%a %b %d %H:%M:%S %Y")
-            except ValueError:
-                pass
+            self.started = self._date(words[4:9])
         elif line.startswith("Total wall time:"):
             h, m, s = (int(x) for x in words[3].split(":"))
             self.total_wall_s = 3600.0 * h + 60.0 * m + s
@@ -101,11 +120,13 @@ class ThermoState:
 class ProgressRate:
     """Rate of ``progress`` per wall second over the last ``window`` seconds, and the ETA from it."""
 
-    def __init__(self, window: float = RATE_WINDOW_S):
-        self.window = window
+    def __init__(self, window: float = RATE_WINDOW_S, min_span: float = RATE_MIN_SPAN_S):
+        self.window, self.min_span = window, min_span
         self._samples: deque[tuple[float, float]] = deque()
 
     def add(self, t: float, progress: float) -> None:
+        if self._samples and self._samples[-1][0] == t:       # rows read in one look: keep the last
+            self._samples.pop()
         self._samples.append((t, progress))
         while len(self._samples) > 2 and t - self._samples[1][0] >= self.window:
             self._samples.popleft()
@@ -115,7 +136,7 @@ class ProgressRate:
         if len(self._samples) < 2:
             return None
         (t0, p0), (t1, p1) = self._samples[0], self._samples[-1]
-        if t1 - t0 <= 0 or p1 <= p0:
+        if t1 - t0 < self.min_span or p1 <= p0:
             return None
         return max(0.0, (1.0 - p1) * (t1 - t0) / (p1 - p0))
 
@@ -163,9 +184,9 @@ def _alive(pid: int) -> bool:
 
 def watch(log, pid: int | None = None, interval: float | None = None, poll: float = 1.0,
           wait_s: float = 60.0, out=None, clock=time.time) -> int:
-    """Follow ``log`` until the run ends (see the module docstring); returns 0 if the log ended
-    normally, 1 if it has an ERROR or the process ended without the log's end, 2 if the log
-    never appeared (within ``wait_s`` without ``pid``, or before the process ended).
+    """Follow ``log`` until the run ends (see the module docstring); returns 0 if the cycle was
+    done, 1 at an ERROR line or if the process ended before the cycle was done, 2 if the log
+    never had a thermo row (within ``wait_s`` without ``pid``, or before the process ended).
     ``interval``: seconds between lines when ``out`` is not a terminal (default 30; on a
     terminal the line is rewritten every ``poll`` seconds)."""
     out = out or sys.stdout
@@ -177,25 +198,22 @@ def watch(log, pid: int | None = None, interval: float | None = None, poll: floa
     try:
         while True:
             gone = pid is not None and not _alive(pid)     # before reading: catch its last lines
+            now = clock()
             for line in follower.new_lines():
                 if state.feed(line) and "progress" in state.values:
-                    rate.add(clock(), state.values["progress"])
-            now = clock()
-            ended = state.finished or state.error is not None or gone
+                    rate.add(now, state.values["progress"])
+            ended = state.error is not None or gone or (pid is None and state.cycle_done)
             if state.rows == 0 and not ended:
                 if pid is None and now - t_start > wait_s and not follower.path.exists():
                     print(f"ERROR: no log {follower.path} after {wait_s:g} s", file=sys.stderr)
                     return 2
                 time.sleep(poll)
                 continue
-            if state.finished:
-                elapsed = state.total_wall_s
-            elif state.started is not None:
-                elapsed = (datetime.now() - state.started).total_seconds()
-            else:
+            elapsed = state.elapsed(datetime.now())
+            if elapsed is None:
                 elapsed = now - t_start
             if ended or last_print is None or now - last_print >= interval:
-                line = status_line(state.values, elapsed, 0.0 if state.finished else rate.eta())
+                line = status_line(state.values, elapsed, 0.0 if state.cycle_done else rate.eta())
                 if tty:
                     width = shutil.get_terminal_size().columns
                     out.write("\r" + line[:max(width - 1, 20)] + "\x1b[K" + ("\n" if ended else ""))
@@ -214,8 +232,8 @@ def watch(log, pid: int | None = None, interval: float | None = None, poll: floa
     if state.rows == 0:
         print(f"ERROR: the process ended before {follower.path} had a thermo row", file=sys.stderr)
         return 2
-    if not state.finished:
-        print(f"ERROR: the process ended without the end of {follower.path} (no 'Total wall time')",
-              file=sys.stderr)
+    if not state.cycle_done:
+        print(f"ERROR: the process ended before the cycle was done (progress "
+              f"{100 * state.values.get('progress', 0):.1f} % in {follower.path})", file=sys.stderr)
         return 1
     return 0

@@ -26,5 +26,5 @@ def read_sizes_csv(path) -> pd.DataFrame:
         sizes = pd.read_csv(path)
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
         raise ReadError(path, None, f"cannot read sizes CSV: {exc}") from None
-    require_columns(sizes, ["type", "diameter_um"], path)
+    require_columns(sizes, SIZES_COLUMNS[1:], path)
     return sizes

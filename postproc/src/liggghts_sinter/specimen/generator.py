@@ -20,6 +20,7 @@ import numpy as np
 import pandas as pd
 
 from ..readers import read_data_box
+from ..readers.sizes import SIZES_COLUMNS
 from .data_file import write_data
 from .packing import CONTACT_GAP, FABRIC_MIN, analyse_specimen, loose_packing
 from .sizes import TABLE1_PHASES, format_statistics, generate_sizes, size_statistics
@@ -65,7 +66,7 @@ def make_loose(out_dir, phases=TABLE1_PHASES, scale: float = 1.0, seed: int = 1,
     L, pos = loose_packing(d, phi_loose, rng)
     rho = {p["type"]: p["density"] for p in phases}
     write_data(out / "loose.data", L, pos, d, sizes.type.to_numpy(), rho, mass_scale=mass_scale)
-    sizes[["id", "type", "diameter_um"]].to_csv(out / "sizes.csv", index=False)
+    sizes[SIZES_COLUMNS].to_csv(out / "sizes.csv", index=False)
     dt = time_step(sizes, phases, mass_scale)
     rho_mean = np.average([rho[t] for t in sizes.type], weights=d ** 3) * mass_scale
     gamma = rho_mean * np.pi / 6 * d.mean() ** 3 / (DAMPING_STEPS * dt)
