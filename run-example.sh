@@ -30,7 +30,8 @@ fi
 echo "== hot-press cycle on $np rank(s) -> $out (screen output: $out/screen.txt)"
 start=$(date +%s)
 cp "$repo/examples/hot_press/in.cycle" "$out/in.cycle"     # the run reads its own copy (provenance)
-rm -f "$out/log.lammps"                                     # in.cycle appends (for resume): start afresh
+# in.cycle appends to its log and dumps (for resume): a new run starts from empty files
+rm -f "$out/log.lammps" "$out/particles.dump" "$out/contacts.dump"
 # the cycle in the background, its progress line in the foreground (liggghts-sinter watch)
 # shellcheck disable=SC2086
 mpirun -np "$np" "$liggghts" -in "$out/in.cycle" \
