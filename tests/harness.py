@@ -28,6 +28,8 @@ def mpi_env() -> dict:
     env.setdefault("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
     env.setdefault("OMPI_MCA_rmaps_base_oversubscribe", "1")
     env.setdefault("OMPI_MCA_btl_vader_single_copy_mechanism", "none")
+    # `python -m liggghts_sinter` in a subprocess: this repository's package, whatever pip installed
+    env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(REPO / "postproc" / "src"), env.get("PYTHONPATH")]))
     return env
 
 

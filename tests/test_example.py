@@ -15,7 +15,7 @@ def test_default_example_and_pair_figure(tmp_path):
                     str(tmp_path / "log.liggghts"), "-echo", "none"], cwd=example, env=mpi_env(), check=True,
                    capture_output=True, timeout=300)
     res = subprocess.run([sys.executable, "-m", "liggghts_sinter", "pair", str(tmp_path)], capture_output=True, text=True,
-                         timeout=300)
+                         env=mpi_env(), timeout=300)
     assert res.returncode == 0, res.stderr
     assert (tmp_path / "pair_history.png").stat().st_size > 10000
     df = pd.read_csv(tmp_path / "pair_history.csv")
@@ -32,7 +32,7 @@ def test_default_example_and_pair_figure(tmp_path):
 
 def test_pair_command_bad_input(tmp_path):
     res = subprocess.run([sys.executable, "-m", "liggghts_sinter", "pair", str(tmp_path / "missing")], capture_output=True,
-                         text=True, timeout=60)
+                         text=True, env=mpi_env(), timeout=60)
     assert res.returncode == 2
     assert res.stderr.startswith("ERROR:") and "missing" in res.stderr
 

@@ -255,3 +255,22 @@ def test_full_table1_specimen(tmp_path):
     assert 0.04 < res["random_mixture_std"] < 0.09
     assert res["cell_fraction_std"] <= 1.5 * res["random_mixture_std"]
     assert res["ok"]
+
+
+def test_cli_phases_and_what_the_compaction_needs(tmp_path, capsys, monkeypatch):
+    """--phases 1 is pure NiAl with its Table 1 count; bad phases, a missing material file or binary,
+    and a usage error are one ERROR line with exit code 2, before anything is written."""
+    assert cli(["generate", "--out", str(tmp_path / "ni"), "--phases", "1", "--scale", "0.5", "--no-compact"]) == 0
+    sizes = pd.read_csv(tmp_path / "ni" / "sizes.csv")
+    assert set(sizes.type) == {1} and len(sizes) == round(0.5 * 1751)
+    capsys.readouterr()
+    monkeypatch.setenv("LIGGGHTS_BIN", str(liggghts_binary()))
+    for argv, words in ((["--phases", "1,3"], "give distinct types from [1, 2]"),
+                        (["--phases", "2,2"], "give distinct types"),
+                        (["--matfile", str(tmp_path / "nope.in")], "nope.in"),
+                        (["--liggghts", str(tmp_path / "nobin")], "nobin"),
+                        (["--phases", "x"], "--phases")):
+        assert cli(["generate", "--out", str(tmp_path / "bad"), "--scale", "0.1", *argv]) == 2, argv
+        err = capsys.readouterr().err
+        assert err.startswith("ERROR:") and err.count("\n") == 1 and words in err, (argv, err)
+    assert not (tmp_path / "bad").exists()

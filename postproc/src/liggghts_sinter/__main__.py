@@ -83,18 +83,17 @@ def _pair_arguments(p: argparse.ArgumentParser) -> None:
 def _pair(args) -> int:
     from pathlib import Path
     from .pair_history import read_pair_history, with_temperature
+    from .plotting.common import write_figure
     from .plotting.pair_figure import plot_pair_history
     from .readers import ReadError
-    run, out = Path(args.run), Path(args.out or args.run)
+    run = Path(args.run)
     try:
         df = with_temperature(read_pair_history(run), run / "log.liggghts")
     except (ReadError, ValueError, OSError) as exc:
         return _fail(exc)
-    out.mkdir(parents=True, exist_ok=True)
-    df.to_csv(out / "pair_history.csv", index=False)
-    plot_pair_history(df, out / "pair_history.png")
+    csv, _ = write_figure(df, args.out or run, "pair_history", plot_pair_history)
     last = df.iloc[-1]
-    print(f"{out}/pair_history.csv, .png: {len(df)} frames; final state {last.state:.0f}, "
+    print(f"{csv}, .png: {len(df)} frames; final state {last.state:.0f}, "
           f"a/r_min {last.neck_over_rmin:.3f}")
     return 0
 
@@ -302,7 +301,10 @@ def main(argv=None) -> int:
     sub = parser.add_subparsers(dest="command", required=True)
     for name, (add_arguments, _) in SUBCOMMANDS.items():
         add_arguments(sub.add_parser(name, help=f"{name} (see --help)"))
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:          # usage error (ERROR line printed) or --help: the exit code
+        return exc.code
     return SUBCOMMANDS[args.command][1](args)
 
 
