@@ -160,7 +160,8 @@ def test_report_figures_and_vtk_on_the_real_cycle(cycle, tmp_path):
         png = rep / f"{fname}.png"
         assert png.stat().st_size > 5000 and png.read_bytes()[:4] == b"\x89PNG", fname
         assert len(pd.read_csv(rep / f"{fname}.csv")) > 0, fname
-    table = cyc.micromechanics_table(out)
+    from liggghts_sinter.compute.statistics import micromechanics_table
+    table = micromechanics_table(out)
     f12 = pd.read_csv(rep / "fig12b_coordination.csv")
     np.testing.assert_allclose(f12.coord_all, table.coord_all[table.stage <= 3])
     series = cyc.thermo_series(cyc.read_cycle_thermo(out))
