@@ -8,7 +8,8 @@ scale=${1:-0.2}; steps=${2:-4000}; repeats=${3:-3}
 work=$(mktemp -d)
 bin=$repo/build/bin/liggghts
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
-liggghts-sinter generate --out "$work" --scale "$scale" --seed 2 >/dev/null
+liggghts-sinter generate --out "$work" --scale "$scale" --seed 2 \
+  --matfile "$repo/examples/materials/nial_al2o3.in" --liggghts "$bin" >/dev/null
 # press the dense specimen to 30 MPa (real masses) so every particle has contacts
 cat > "$work/in.press" <<EOS
 atom_style granular

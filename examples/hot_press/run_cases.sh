@@ -35,7 +35,8 @@ for case in "${cases[@]}"; do
   spec="$out/specimen_$material"
   if [ ! -f "$spec/dense.data" ]; then
     "$py" -m liggghts_sinter generate --out "$spec" --scale "$scale" --seed "$seed" --mass-scale 1e10 \
-        --phases "${phases[$material]}" --np "$np"
+        --phases "${phases[$material]}" --np "$np" \
+        --matfile "$repo/examples/materials/nial_al2o3.in" --liggghts "$repo/build/bin/liggghts"
   fi
   run="$out/$case"
   mkdir -p "$run"
