@@ -5,7 +5,7 @@ import re
 import numpy as np
 import pytest
 
-from harness import material_table, materials, preamble, run_liggghts
+from harness import MATERIALS, liggghts_binary, material_table, materials, preamble, run_liggghts
 
 TABLE = material_table()       # examples/materials/nial_al2o3.toml: types 1 NiAl, 2 Al2O3, 3 wall
 RHO_NIAL, RHO_AL2O3 = (TABLE.type(n).values["density"] for n in ("NiAl", "Al2O3"))
@@ -69,7 +69,7 @@ def dense_specimen(tmp_path_factory):
     """A reduced dense NiAl-Al2O3 specimen from the generator (198 particles, periodic box)."""
     from liggghts_sinter import specimen
     out = tmp_path_factory.mktemp("specimen")
-    specimen.generate(out, scale=0.04, seed=4)
+    specimen.generate(out, MATERIALS / "nial_al2o3.toml", scale=0.04, seed=4, liggghts=liggghts_binary())
     return out
 
 

@@ -1,4 +1,4 @@
-"""Specimen generator of Sec. 3.1 / Table 1 (liggghts_sinter.specimen, examples/specimen/in.generate):
+"""Specimen generator of Sec. 3.1 / Table 1 (liggghts_sinter.specimen, its package data lammps/in.generate):
 size sampling, loose packing, data file, the isotropy / uniformity helpers, and the LIGGGHTS
 compaction end to end."""
 import json
@@ -13,8 +13,16 @@ from scipy.spatial import cKDTree
 import liggghts_sinter
 from liggghts_sinter import specimen as sp
 from liggghts_sinter.__main__ import main as cli
+from harness import MATERIALS, liggghts_binary, material_table
 
 PHASES = {p["name"]: p for p in sp.TABLE1_PHASES}
+TABLE = MATERIALS / "nial_al2o3.toml"
+COMPOSITE = sp.table1_phases(material_table())     # Table 1 phases with the table's constants
+
+
+def _liggghts() -> dict:
+    """What the compaction needs, passed in: the binary (the material table is an argument)."""
+    return {"liggghts": liggghts_binary()}
 
 
 # --- (a) sizes from the Table 1 statistics ------------------------------------------------------
@@ -54,7 +62,7 @@ def test_table1_sample_statistics(seed):
 
 
 def test_same_seed_same_specimen_different_seed_differs(tmp_path):
-    a, b, c = (sp.make_loose(tmp_path / n, seed=s, scale=0.1) for n, s in (("a", 7), ("b", 7), ("c", 8)))
+    a, b, c = (sp.make_loose(tmp_path / n, COMPOSITE, seed=s, scale=0.1) for n, s in (("a", 7), ("b", 7), ("c", 8)))
     assert (tmp_path / "a" / "loose.data").read_bytes() == (tmp_path / "b" / "loose.data").read_bytes()
     assert np.array_equal(a["sizes"].diameter_um, b["sizes"].diameter_um)
     assert not np.array_equal(a["sizes"].diameter_um, c["sizes"].diameter_um)
@@ -90,7 +98,7 @@ def test_size_file_input(tmp_path):
     assert len(d2) == 150 and set(d2) <= set(measured) and len(set(d2)) == 150
     with pytest.raises(ValueError, match="one positive diameter"):
         (tmp_path / "bad.txt").write_text("1.0\n-2.0\n")
-        sp.read_sizes(tmp_path / "bad.txt")
+        liggghts_sinter.readers.read_diameters(tmp_path / "bad.txt")
 
 
 def test_cli_size_file_no_compact(tmp_path, capsys):
@@ -121,7 +129,7 @@ def test_loose_packing_full_specimen_no_overlap(tmp_path):
     df = sp.generate_sizes(seed=1)
     d = df.diameter_um.to_numpy() * 1e-6
     t0 = time.perf_counter()
-    L, pos = sp.loose_packing(d, df.type.to_numpy(), 0.3, np.random.default_rng(1))
+    L, pos = sp.loose_packing(d, 0.3, np.random.default_rng(1))
     assert time.perf_counter() - t0 < 10
     assert np.sum(np.pi * d ** 3 / 6) / L ** 3 == pytest.approx(0.3, rel=1e-12)
     assert pos.min() >= 0 and pos.max() < L
@@ -132,7 +140,7 @@ def test_loose_packing_full_specimen_no_overlap(tmp_path):
     gap = np.linalg.norm(dx, axis=1) - (d[pairs[:, 0]] + d[pairs[:, 1]]) / 2
     assert len(pairs) > 1000 and gap.min() >= 0
     # the data file carries exactly these atoms; mass_scale multiplies the densities
-    rho = {p["type"]: p["density"] for p in sp.TABLE1_PHASES}
+    rho = {p["type"]: p["density"] for p in COMPOSITE}
     sp.write_data(tmp_path / "x.data", L, pos, d, df.type.to_numpy(), rho, mass_scale=100)
     text = (tmp_path / "x.data").read_text().splitlines()
     assert "4952 atoms" in text and "3 atom types" in text and f"0 {L:.17g} zlo zhi" in text
@@ -197,13 +205,13 @@ def test_script_defaults_follow_the_python_rules(tmp_path):
     import re
     text = sp.GENERATE_SCRIPT.read_text()
     default = {k: float(re.search(rf"^variable {k} +index (\S+)", text, re.M).group(1)) for k in ("dt", "gamma", "phi")}
-    loose = sp.make_loose(tmp_path, seed=1)
+    loose = sp.make_loose(tmp_path, COMPOSITE, seed=1)
     assert default["dt"] == pytest.approx(loose["dt"], rel=0.03)
     assert default["gamma"] == pytest.approx(loose["gamma"], rel=0.03)
     assert default["phi"] == 0.60
     assert re.search(r"^variable mu_pp +index 0", text, re.M)      # frictionless generation
     assert text.index("variable mu_pp") < text.index("include ${matfile}")
-    al2o3 = PHASES["Al2O3"]           # the documented default: smallest Al2O3 particle of Table 1
+    al2o3 = next(p for p in COMPOSITE if p["name"] == "Al2O3")   # documented default: smallest Al2O3 of Table 1
     assert sp.rayleigh_time(al2o3["min"] * 1e-6, al2o3["density"], al2o3["E"], al2o3["nu"]) == pytest.approx(3.34e-10, rel=0.01)
 
 
@@ -228,7 +236,7 @@ def _check_dense(folder, res, loose_sizes, phi=0.60):
 
 
 def test_reduced_specimen_compaction(tmp_path):
-    res = sp.generate(tmp_path, scale=0.04, seed=4, log=lambda *a: None)
+    res = sp.generate(tmp_path, TABLE, scale=0.04, seed=4, log=lambda *a: None, **_liggghts())
     assert res["particles"] == 198
     _check_dense(tmp_path, res, pd.read_csv(tmp_path / "sizes.csv"))
     assert json.loads((tmp_path / "checks.json").read_text())["fabric_ratio"] == res["fabric_ratio"]
@@ -236,14 +244,14 @@ def test_reduced_specimen_compaction(tmp_path):
 
 @pytest.mark.mpi
 def test_reduced_specimen_compaction_two_ranks_mass_scaled(tmp_path):
-    res = sp.generate(tmp_path, scale=0.05, seed=3, nprocs=2, mass_scale=100, log=lambda *a: None)
-    assert res["dt"] == pytest.approx(10 * sp.time_step(pd.read_csv(tmp_path / "sizes.csv")), rel=1e-9)
+    res = sp.generate(tmp_path, TABLE, scale=0.05, seed=3, nprocs=2, mass_scale=100, log=lambda *a: None, **_liggghts())
+    assert res["dt"] == pytest.approx(10 * sp.time_step(pd.read_csv(tmp_path / "sizes.csv"), COMPOSITE), rel=1e-9)
     _check_dense(tmp_path, res, pd.read_csv(tmp_path / "sizes.csv"))
 
 
 @pytest.mark.slow
 def test_full_table1_specimen(tmp_path):
-    res = sp.generate(tmp_path, seed=1, log=lambda *a: None)
+    res = sp.generate(tmp_path, TABLE, seed=1, log=lambda *a: None, **_liggghts())
     assert res["particles"] == 4952
     _check_dense(tmp_path, res, pd.read_csv(tmp_path / "sizes.csv"))
     assert res["fabric_ratio_overlaps"] >= 0.8, "strictly overlapping pairs (gap 0) are isotropic too"
@@ -252,3 +260,23 @@ def test_full_table1_specimen(tmp_path):
     assert 0.04 < res["random_mixture_std"] < 0.09
     assert res["cell_fraction_std"] <= 1.5 * res["random_mixture_std"]
     assert res["ok"]
+
+
+def test_cli_phases_and_what_the_compaction_needs(tmp_path, capsys, monkeypatch):
+    """--phases 1 is pure NiAl with its Table 1 count; bad phases, a missing material file or binary,
+    and a usage error are one ERROR line with exit code 2, before anything is written."""
+    table = ["--materials", str(TABLE)]
+    assert cli(["generate", "--out", str(tmp_path / "ni"), *table, "--phases", "1", "--scale", "0.5", "--no-compact"]) == 0
+    sizes = pd.read_csv(tmp_path / "ni" / "sizes.csv")
+    assert set(sizes.type) == {1} and len(sizes) == round(0.5 * 1751)
+    capsys.readouterr()
+    monkeypatch.setenv("LIGGGHTS_BIN", str(liggghts_binary()))
+    for argv, words in ((["--phases", "1,3"], "give distinct types from [1, 2]"),
+                        (["--phases", "2,2"], "give distinct types"),
+                        (["--materials", str(tmp_path / "nope.toml")], "nope.toml"),
+                        (["--liggghts", str(tmp_path / "nobin")], "nobin"),
+                        (["--phases", "x"], "--phases")):
+        assert cli(["generate", "--out", str(tmp_path / "bad"), "--scale", "0.1", *table, *argv]) == 2, argv
+        err = capsys.readouterr().err
+        assert err.startswith("ERROR:") and err.count("\n") == 1 and words in err, (argv, err)
+    assert not (tmp_path / "bad").exists()

@@ -65,9 +65,6 @@ PAIR_CONTACT_KEYS = ("restitution", "friction")
 NAME_PATTERN = re.compile(r"[A-Za-z][A-Za-z0-9_]*$")    # a LIGGGHTS variable-name suffix
 MAX_TYPES = 9           # pair variables are KEY_IJ with one digit per type
 
-REPO = Path(__file__).resolve().parents[3]     # postproc/src/liggghts_sinter/ -> repository
-MATERIALS_DIR = REPO / "examples" / "materials"
-DEFAULT_TABLE = MATERIALS_DIR / "nial_al2o3.toml"
 
 
 @dataclass(frozen=True)

@@ -27,8 +27,8 @@ from itertools import combinations
 import numpy as np
 import pandas as pd
 
-from .contact_layout import STATE_CODES
-from .readers import require_columns
+from ..contact_layout import STATE_CODES
+from ..readers import require_columns
 
 __all__ = [
     "PHASE_NAMES", "BOND_STATE", "NECK_BINS", "STRESS_COMPONENTS",
