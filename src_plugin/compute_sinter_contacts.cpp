@@ -27,6 +27,10 @@ ComputeSinterContacts::ComputeSinterContacts(LAMMPS *lmp, int &iarg, int narg, c
 {
   if (iarg != narg) error->all(FLERR, "compute sinter/contacts: takes no arguments ('compute ID group sinter/contacts')");
   array_flag = 1;
+  vector_flag = 1;
+  size_vector = NCOLUMNS;
+  extvector = 0;
+  vector = new double[NCOLUMNS];
   size_array_rows = pair_rows(atom->ntypes);
   size_array_cols = NCOLUMNS;
   extarray = 0;
@@ -42,6 +46,7 @@ ComputeSinterContacts::~ComputeSinterContacts()
   memory->destroy(Yeff_);
   delete[] flat_local_;
   delete[] flat_;
+  delete[] vector;
 }
 
 void ComputeSinterContacts::init()
@@ -118,9 +123,21 @@ void ComputeSinterContacts::compute_array()
     }
   }
   MPI_Allreduce(flat_local_, flat_, n, MPI_DOUBLE, MPI_SUM, world);
+  std::fill(vector, vector + NCOLUMNS, 0.0);
   for (int r = 0; r < size_array_rows; ++r) {
     const double *f = &flat_[r * NCOLUMNS];
-    for (int c = 0; c < NCOLUMNS; ++c) array[r][c] = f[c];
+    for (int c = 0; c < NCOLUMNS; ++c) {
+      array[r][c] = f[c];
+      vector[c] += f[c];
+    }
     array[r][NECK_SUM] = f[CONTACTS] > 0.0 ? f[NECK_SUM] / f[CONTACTS] : 0.0;
   }
+  vector[NECK_SUM] = vector[CONTACTS] > 0.0 ? vector[NECK_SUM] / vector[CONTACTS] : 0.0;
+}
+
+// totals over all type pairs: the census of compute_array (one pass serves both)
+void ComputeSinterContacts::compute_vector()
+{
+  invoked_vector = update->ntimestep;
+  if (invoked_array != update->ntimestep) compute_array();
 }

@@ -16,6 +16,8 @@
           [6] elastic energy of the contacts' springs [J] (Hertz spring of
               compaction and sintering states, linear bond spring), for
               the quasi-static check kinetic / elastic energy
+   Global vector, the same six columns over all type pairs (c_ID[1..6]; [4] is the mean a/r_min
+   of all contacts).
 ------------------------------------------------------------------------- */
 
 #ifdef COMPUTE_CLASS
@@ -35,6 +37,7 @@ public:
   ~ComputeSinterContacts();
   void init();
   void compute_array();
+  void compute_vector();
 
 private:
   class PairGran *pair_;

@@ -3,6 +3,7 @@
 ------------------------------------------------------------------------- */
 
 #include "fix_sinter_press.h"
+#include "fix_sinter_temperature.h"
 #include "program_args.h"
 #include "atom.h"
 #include "comm.h"
@@ -33,7 +34,8 @@ const double INTEGRAL_BAND = 0.05;   // integral action only within 5 % of gain 
 
 FixSinterPress::FixSinterPress(LAMMPS *lmp, int narg, char **arg) :
   Fix(lmp, narg, arg), program_("pressure", "Pa", false), rate_max_(0.0), gain_(0.1), pscale_(0.0), integral_time_(0.0), integral_(0.0), lateral_(LATERAL_OPEN), pair_(NULL),
-  p_target_(0.0), p_measured_(0.0), strain_rate_(0.0), id_temp_(NULL), id_press_(NULL), pressure_(NULL)
+  p_target_(0.0), p_measured_(0.0), strain_rate_(0.0), id_temp_(NULL), id_press_(NULL), pressure_(NULL),
+  id_clock_(NULL), clock_fix_(NULL)
 {
   vector_flag = 1;
   size_vector = 11;
@@ -49,7 +51,16 @@ FixSinterPress::FixSinterPress(LAMMPS *lmp, int narg, char **arg) :
     error->all(FLERR, "fix sinter/press needs a box periodic in x, y and z (boundary p p p): the die is "
                       "represented by fixed lateral box lengths, the punch by the z length");
 
-  int iarg = LIGGGHTS_SINTER::parse_program(error, FIXNAME, 3, narg, arg, program_);
+  int iarg = 3;
+  if (iarg < narg && strcmp(arg[iarg], "clock") == 0) {
+    if (iarg + 1 >= narg) error->all(FLERR, "fix sinter/press: clock needs the ID of a fix sinter/temperature");
+    id_clock_ = new char[strlen(arg[iarg + 1]) + 1];
+    strcpy(id_clock_, arg[iarg + 1]);
+    clock_fix_ = find_clock();
+    iarg += 2;
+  }
+  iarg = LIGGGHTS_SINTER::parse_program(error, FIXNAME, iarg, narg, arg, program_, false,
+                                        clock_fix_ ? &clock_fix_->schedule() : NULL);
   while (iarg < narg) {
     const char *kw = arg[iarg];
     if (strcmp(kw, "lateral") == 0 && iarg + 1 < narg) {
@@ -100,6 +111,24 @@ FixSinterPress::~FixSinterPress()
   if (modify->find_compute(id_temp_) >= 0) modify->delete_compute(id_temp_);
   delete[] id_temp_;
   delete[] id_press_;
+  delete[] id_clock_;
+}
+
+FixSinterTemperature *FixSinterPress::find_clock()
+{
+  const int i = modify->find_fix(id_clock_);
+  if (i < 0 || strcmp(modify->fix[i]->style, "sinter/temperature") != 0) {
+    char msg[300];
+    snprintf(msg, sizeof(msg), "fix sinter/press: clock '%s' is not a fix sinter/temperature (define it first)", id_clock_);
+    error->all(FLERR, msg);
+  }
+  return static_cast<FixSinterTemperature *>(modify->fix[i]);
+}
+
+// the program's time: the clock fix's process time, or the own simulated time
+double FixSinterPress::program_time() const
+{
+  return clock_fix_ ? clock_fix_->current_process_time() : clock_.t;
 }
 
 int FixSinterPress::setmask()
@@ -113,6 +142,7 @@ void FixSinterPress::init()
   if (icompute < 0) error->all(FLERR, "fix sinter/press: its pressure compute was deleted");
   pressure_ = modify->compute[icompute];
   clock_.rebase(update->ntimestep);
+  if (id_clock_) clock_fix_ = find_clock();
 
   pair_ = force->pair_match("gran", 0);
 }
@@ -173,7 +203,7 @@ void FixSinterPress::measure_stresses()
 
 void FixSinterPress::setup(int)
 {
-  p_target_ = program_.value(clock_.t);
+  p_target_ = program_.value(program_time());
   measure_stresses();
   p_measured_ = stress_[2];
   pressure_->addstep(update->ntimestep + 1);
@@ -182,7 +212,7 @@ void FixSinterPress::setup(int)
 void FixSinterPress::end_of_step()
 {
   clock_.advance(update->ntimestep, update->dt);
-  p_target_ = program_.value(clock_.t);
+  p_target_ = program_.value(program_time());
   measure_stresses();
   p_measured_ = stress_[2];
   const double e = (p_target_ - p_measured_) / (gain_ * pscale_);
@@ -244,8 +274,8 @@ double FixSinterPress::compute_vector(int n)
     case 1: return p_measured_;
     case 2: return domain->zprd;
     case 3: return strain_rate_;
-    case 4: return program_.segment(clock_.t);
-    case 5: return clock_.t;
+    case 4: return program_.segment(program_time());
+    case 5: return program_time();
     case 6: return integral_;
     case 7: return stress_[0];
     case 8: return stress_[1];

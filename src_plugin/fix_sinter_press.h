@@ -1,10 +1,14 @@
 /* ----------------------------------------------------------------------
    liggghts-sinter: fix sinter/press
 
-   fix ID all sinter/press start p0 SEGMENT ... rate_max E [gain g] [integral Ti]
-                                   [pressure_scale P] [lateral rigid|open|free]
-   fix ID all sinter/press file PATH ...
-     SEGMENT = ramp p rate R | ramp p time t | hold t                  (Pa, Pa/s, s)
+   fix ID all sinter/press [clock TEMPFIX] [units si|process] start p0 SEGMENT ... rate_max E
+                                   [gain g] [integral Ti] [pressure_scale P] [lateral rigid|open|free]
+   fix ID all sinter/press [clock TEMPFIX] [units si|process] file PATH ...
+     SEGMENT = ramp p rate R | ramp p time t | hold t | hold stage K
+       units si (default): Pa, Pa/s, s;  units process: MPa, MPa/min, min
+     clock TEMPFIX: the program is in the process time of fix sinter/temperature TEMPFIX (one
+       time map for both, A30); `hold stage K` holds until stage K of its schedule begins.
+       Without clock the program time is the simulated time.
 
    Uniaxial hot press in a box periodic in x, y and z: the x and y lengths are
    the die (declared assumption A8), and the z length is servo-controlled so
@@ -29,7 +33,7 @@
    L_z/sqrt(M/rho_bulk), else the servo rings; a real-mass 20 um NiAl-Al2O3
    specimen holds 30 MPa within 0.01 % with rate_max 3e4, gain 0.1 (tests).
    Output: f_ID[1..11] = target p [Pa], measured sigma_zz [Pa], z length [m],
-   strain rate [1/s], segment (1-based), program time [s], integral term I,
+   strain rate [1/s], segment (1-based), program time [s] (process time with clock), integral term I,
    sigma_xx, sigma_yy [Pa] (compression positive), x and y lengths [m].
    The program time and I are written to restart files.
    ERROR when a particle touches two periodic images of another one (checked
@@ -68,6 +72,8 @@ private:
   enum { LATERAL_RIGID, LATERAL_OPEN, LATERAL_FREE };
   void measure_stresses();
   int parse_lateral(const char *);
+  double program_time() const;
+  class FixSinterTemperature *find_clock();
 
   SinterLaw::PiecewiseLinearProgram program_;
   SinterLaw::ProgramClock clock_;   // program time [s]
@@ -78,6 +84,8 @@ private:
   double p_target_, p_measured_, strain_rate_;
   char *id_temp_, *id_press_;
   class Compute *pressure_;
+  char *id_clock_;                 // fix sinter/temperature whose process time the program follows (or NULL)
+  class FixSinterTemperature *clock_fix_;
 };
 
 }

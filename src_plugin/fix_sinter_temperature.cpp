@@ -11,6 +11,7 @@
 #include "force.h"
 #include "modify.h"
 #include "update.h"
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -26,12 +27,12 @@ const char *FIXNAME = "fix sinter/temperature";
 }
 
 FixSinterTemperature::FixSinterTemperature(LAMMPS *lmp, int narg, char **arg) :
-  Fix(lmp, narg, arg), program_("temperature", "K", true), T_(0.0), Tref_(293.15), expand_(false),
-  fix_rref_(NULL), rref_name_(NULL)
+  Fix(lmp, narg, arg), program_("temperature", "K", true), stage_(1), mass_scale_(0.0), T_(0.0), Tref_(293.15),
+  expand_(false), fix_rref_(NULL), rref_name_(NULL)
 {
   scalar_flag = 1;
   vector_flag = 1;
-  size_vector = 5;
+  size_vector = 12;
   global_freq = 1;
   extscalar = 0;
   extvector = 0;
@@ -39,10 +40,31 @@ FixSinterTemperature::FixSinterTemperature(LAMMPS *lmp, int narg, char **arg) :
 
   const int ntypes = atom->ntypes;
   alpha_.assign(ntypes + 1, 0.0);
-  int iarg = LIGGGHTS_SINTER::parse_program(error, FIXNAME, 3, narg, arg, program_);
+  int iarg = LIGGGHTS_SINTER::parse_program(error, FIXNAME, 3, narg, arg, program_, true);
+  double hot = 1.0, cold = 0.0, dt_real = 0.0;
   while (iarg < narg) {
     const char *kw = arg[iarg];
-    if (strcmp(kw, "expansion") == 0) {
+    if (strcmp(kw, "time_scale") == 0 && iarg + 1 < narg) {
+      hot = positive(arg[iarg + 1], "time_scale");
+      iarg += 2;
+      if (iarg + 1 < narg && strcmp(arg[iarg], "cold") == 0) {
+        cold = positive(arg[iarg + 1], "time_scale cold");
+        iarg += 2;
+      }
+    } else if (strcmp(kw, "mass_scale") == 0) {
+      if (iarg + 2 + ntypes >= narg + 1 || strcmp(arg[iarg + 2], "density") != 0) {
+        char msg[200];
+        snprintf(msg, sizeof(msg), "%s: syntax is 'mass_scale M density rho1 .. rho%d' (true density per atom type, kg/m^3)", FIXNAME, ntypes);
+        error->all(FLERR, msg);
+      }
+      mass_scale_ = positive(arg[iarg + 1], "mass_scale");
+      rho_.assign(ntypes + 1, 0.0);
+      for (int t = 1; t <= ntypes; ++t) rho_[t] = positive(arg[iarg + 2 + t], "mass_scale density");
+      iarg += ntypes + 3;
+    } else if (strcmp(kw, "timestep") == 0 && iarg + 1 < narg) {
+      dt_real = positive(arg[iarg + 1], "timestep");
+      iarg += 2;
+    } else if (strcmp(kw, "expansion") == 0) {
       if (iarg + ntypes >= narg)
         error->all(FLERR, "fix sinter/temperature: expansion needs one coefficient [1/K] per atom type");
       for (int t = 1; t <= ntypes; ++t) {
@@ -71,7 +93,13 @@ FixSinterTemperature::FixSinterTemperature(LAMMPS *lmp, int narg, char **arg) :
       error->all(FLERR, msg);
     }
   }
-  T_ = program_.value(0.0);
+  // cold scale only with an activation temperature to tell cold from hot segments (A31)
+  map_.build(program_, hot, cold > 0.0 ? cold : hot, cold > 0.0 ? lowest_activation_temperature() : 0.0);
+  if (dt_real > 0.0) {            // the real-mass step; masses M times larger -> step sqrt(M) longer
+    update->dt = dt_real * std::sqrt(mass_scale_ > 0.0 ? mass_scale_ : 1.0);
+    update->timestep_set = true;
+  }
+  T_ = program_.value(process_time());
 
   if (expand_) {
     if (!atom->radius_flag || !atom->rmass_flag)
@@ -94,6 +122,31 @@ void FixSinterTemperature::post_create()
   }
 }
 
+double FixSinterTemperature::positive(const char *s, const char *what)
+{
+  const double v = LIGGGHTS_SINTER::parse_number(error, FIXNAME, s, what);
+  if (!(v > 0.0)) {
+    char msg[200];
+    snprintf(msg, sizeof(msg), "%s: %s must be > 0, got %g", FIXNAME, what, v);
+    error->all(FLERR, msg);
+  }
+  return v;
+}
+
+// T_on: the lowest sinterActivationTemperature over all type pairs [K]
+double FixSinterTemperature::lowest_activation_temperature() const
+{
+  Fix *f = modify->find_fix_property("sinterActivationTemperature", "property/global", "peratomtypepair", 0, 0, style, false);
+  if (!f)
+    error->all(FLERR, "fix sinter/temperature: time_scale ... cold needs the activation temperatures (fix property/global "
+                      "sinterActivationTemperature peratomtypepair ..., defined before this fix) to find T_on");
+  FixPropertyGlobal *p = static_cast<FixPropertyGlobal *>(f);
+  double T_on = p->compute_array(0, 0);
+  for (int i = 0; i < p->size_array_rows; ++i)
+    for (int j = 0; j < p->size_array_cols; ++j) T_on = std::min(T_on, p->compute_array(i, j));
+  return T_on;
+}
+
 int FixSinterTemperature::setmask()
 {
   return POST_INTEGRATE;
@@ -105,6 +158,36 @@ void FixSinterTemperature::init()
   if (expand_) {
     fix_rref_ = static_cast<FixPropertyAtom *>(modify->find_fix_property(rref_name_, "property/atom", "scalar", 0, 0, style));
   }
+  apply_mass_scale();
+}
+
+// rmass = M rho_type 4/3 pi r_ref^3: absolute, so repeating it (every run, after a restart, on a
+// data file with mass-scaled densities) changes nothing
+void FixSinterTemperature::apply_mass_scale()
+{
+  if (mass_scale_ <= 0.0) return;
+  if (!atom->radius_flag || !atom->rmass_flag)
+    error->all(FLERR, "fix sinter/temperature mass_scale needs atom_style sphere/granular (radius and rmass)");
+  const double *rref = fix_rref_ ? fix_rref_->vector_atom : NULL;
+  double *radius = atom->radius, *rmass = atom->rmass, *density = atom->density;
+  const int *type = atom->type, *mask = atom->mask;
+  for (int i = 0; i < atom->nlocal; ++i) {
+    if (!(mask[i] & groupbit)) continue;
+    const double r0 = (rref && rref[i] > 0.0) ? rref[i] : radius[i];
+    density[i] = mass_scale_ * rho_[type[i]];                    // as the set command: rmass = 4/3 pi r^3 rho
+    rmass[i] = 4.0 * M_PI / 3.0 * r0 * r0 * r0 * density[i];
+    if (r0 != radius[i]) density[i] = rmass[i] / (4.0 * M_PI / 3.0 * radius[i] * radius[i] * radius[i]);
+  }
+}
+
+// Stage of a step: the first stage whose last step (stage end rule) is not before it; from the
+// clock now, so it holds between runs and for any dt. n_stages()+1 past the end.
+int FixSinterTemperature::stage_of_step(long long step) const
+{
+  const int K = map_.n_stages();
+  for (int k = 1; k <= K; ++k)
+    if (SinterLaw::last_step_before(update->ntimestep, clock_.t, map_.stage_end(k), update->dt, k == K) >= step) return k;
+  return K + 1;
 }
 
 double FixSinterTemperature::expansion_factor(int type, double T) const
@@ -115,7 +198,7 @@ double FixSinterTemperature::expansion_factor(int type, double T) const
 // T at the current program time; radii r = r_ref (1 + alpha (T - Tref)), mass kept
 void FixSinterTemperature::apply_temperature()
 {
-  T_ = program_.value(clock_.t);
+  T_ = program_.value(process_time());
   if (!expand_) return;
   double *rref = fix_rref_->vector_atom;
   double *radius = atom->radius, *rmass = atom->rmass, *density = atom->density;
@@ -131,12 +214,14 @@ void FixSinterTemperature::apply_temperature()
 
 void FixSinterTemperature::setup(int)
 {
+  stage_ = stage_of_step(update->ntimestep + 1);   // the stage this run begins
   apply_temperature();
 }
 
 void FixSinterTemperature::post_integrate()
 {
   clock_.advance(update->ntimestep, update->dt);
+  stage_ = stage_of_step(update->ntimestep);
   apply_temperature();
 }
 
@@ -149,10 +234,24 @@ double FixSinterTemperature::compute_vector(int n)
 {
   switch (n) {
     case 0: return T_;
-    case 1: return program_.segment(clock_.t);
+    case 1: return program_.segment(process_time());
     case 2: return clock_.t;
-    case 3: return program_.slope(clock_.t);
-    default: return T_ - KELVIN_OFFSET;
+    case 3: return program_.slope(process_time());
+    case 4: return T_ - KELVIN_OFFSET;
+    case 5: return process_time();
+    case 6: return std::min(stage_, map_.n_stages());   // after the program: its last stage goes on
+    case 7:
+    case 8: {
+      // the stage of the next step and its last step: `run` to it completes the stage in progress
+      const long long step = update->ntimestep;
+      const int k = stage_of_step(step + 1), K = map_.n_stages();
+      const long long last = k > K ? step : SinterLaw::last_step_before(step, clock_.t, map_.stage_end(k), update->dt, k == K);
+      return static_cast<double>(n == 7 ? last : last - step);
+    }
+    case 9: return clock_.t / map_.end_time();
+    case 10: return time_scale();
+    default:   // the program's last step
+      return static_cast<double>(SinterLaw::last_step_before(update->ntimestep, clock_.t, map_.end_time(), update->dt, true));
   }
 }
 
@@ -182,5 +281,5 @@ void FixSinterTemperature::write_restart(FILE *fp)
 void FixSinterTemperature::restart(char *buf)
 {
   LIGGGHTS_SINTER::read_program_state(error, FIXNAME, buf, clock_, program_);
-  T_ = program_.value(clock_.t);
+  T_ = program_.value(process_time());
 }

@@ -1,18 +1,37 @@
 /* ----------------------------------------------------------------------
    liggghts-sinter: fix sinter/temperature
 
-   fix ID group sinter/temperature start T0 SEGMENT ... [expansion a1 .. aN] [reference Tref]
-   fix ID group sinter/temperature file PATH [expansion a1 .. aN] [reference Tref]
-     SEGMENT = ramp T_end rate R | ramp T_end time t | hold t      (K, K/s, s)
-     PATH    = text file of "time_s temperature_K" lines (# comments), time 0 first
+   fix ID group sinter/temperature [units si|process] start T0 SEGMENT ... [KEYWORD ...]
+   fix ID group sinter/temperature [units si|process] file PATH [KEYWORD ...]
+     SEGMENT = ramp T_end rate R | ramp T_end time t | hold t
+       units si (default): K, K/s, s;  units process: degC, K/min (= degC/min), min
+     PATH    = text file of "time_s T_K" (si) or "time_min T_C" (process) lines, # comments,
+               time 0 first
+   KEYWORD = expansion a1 .. aN | reference Tref
+           | time_scale S [cold Sc] | mass_scale M density rho1 .. rhoN | timestep DT
 
    Prescribes the uniform temperature T(t) (piecewise_program.h; syntax: program_args.h), which the
    sinter contact model reads every step, and, with `expansion`, scales every
    particle radius as r = r_ref (1 + alpha_type (T - Tref)) keeping its mass
    (density adjusted). r_ref is stored per atom (restart-safe); radii in the
    data file are taken to be at Tref (default 293.15 K).
-   Output: f_ID = T [K]; f_ID[1..5] = T [K], segment (1-based), program time [s],
-   dT/dt [K/s], T [degC]. State (program time) is written to restart files.
+   The program is in process time t. time_scale S (A30, A31): simulated time = t / S, and t / Sc
+   in heating ramps at or below T_on (the lowest sinterActivationTemperature over the type
+   pairs) and in cooling ramps (SinterLaw::ProcessClock); the contact model multiplies its
+   mobility by the current scale (time_scale()), so diffusion runs S times faster.
+   mass_scale M density rho1 .. rhoN (A32): rmass = M rho_type 4/3 pi r_ref^3, set at every run's
+   init (idempotent, so restarts and mass-scaled data files are not scaled twice).
+   timestep DT: the real-mass time step; the run's step is DT sqrt(M).
+   Output: f_ID = T [K]; f_ID[1..12] =
+     [1] T [K]  [2] segment (1-based)  [3] simulated program time [s]
+     [4] dT/dt [K/s of process time]  [5] T [degC]  [6] process time [s]
+     [7] stage of the step in progress (at a run's start: the stage it begins)
+     [8] last step of the stage in progress, that of the next step (stage end rule: the last step
+         strictly before the stage's end in simulated time; the final stage's end step included)
+     [9] steps left to [8] (what `run` needs to complete the stage; valid between runs)
+     [10] fraction of the program done  [11] time scale [process s per simulated s]
+     [12] last step of the whole program
+   Stage = segment of the schedule as written. State (program time) is written to restart files.
 ------------------------------------------------------------------------- */
 
 #ifdef FIX_CLASS
@@ -47,16 +66,33 @@ public:
 
   // read by the sinter contact model
   double temperature() const { return T_; }
-  bool cooling() const { return program_.slope(clock_.t) < 0.0; }
+  bool cooling() const { return program_.slope(process_time()) < 0.0; }
+  // process seconds per simulated second now: the factor of the diffusion mobility
+  double time_scale() const { return map_.scale(clock_.t); }
   double expansion_coefficient(int type) const { return alpha_[type]; }
   double reference_temperature() const { return Tref_; }
 
 private:
   void apply_temperature();
+  void apply_mass_scale();
+  double positive(const char *s, const char *what);
   double expansion_factor(int type, double T) const;
+  double process_time() const { return map_.process_time(clock_.t); }
+  int stage_of_step(long long step) const;
+  double lowest_activation_temperature() const;
 
-  SinterLaw::PiecewiseLinearProgram program_;
-  SinterLaw::ProgramClock clock_;   // program time [s]
+public:
+  // the schedule in process time (a fix sinter/press following this clock holds to its stages)
+  const SinterLaw::PiecewiseLinearProgram &schedule() const { return program_; }
+  double current_process_time() const { return process_time(); }
+
+private:
+  SinterLaw::PiecewiseLinearProgram program_;   // in process time [s]
+  SinterLaw::ProgramClock clock_;   // simulated program time [s]
+  SinterLaw::ProcessClock map_;     // simulated -> process time
+  int stage_;                       // stage of the step in progress (output)
+  double mass_scale_;               // 0: masses left alone
+  std::vector<double> rho_;         // true density per type [kg/m^3], with mass_scale
   double T_;                   // temperature at the program time [K]
   double Tref_;                // reference temperature of the radii [K]
   std::vector<double> alpha_;  // per type, index 1..ntypes

@@ -90,7 +90,7 @@ public:
 
   inline void beginPass(SurfacesIntersectData &, ForceData &, ForceData &)
   {
-    table.update_temperature(fixT->temperature(), fixT->cooling());
+    table.update_temperature(fixT->temperature(), fixT->cooling(), fixT->time_scale());
   }
 
   inline void endPass(SurfacesIntersectData &, ForceData &, ForceData &) {}

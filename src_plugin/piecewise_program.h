@@ -12,6 +12,7 @@
    breakpoint X stays at its last value. Segment k (1-based) spans
    [t_{k-1}, t_k); `segment(t)` is n_segments()+1 past the end.
    Errors are returned as text (empty string = fine), for the caller to raise.
+   ProcessClock maps simulated time to process time (time scaling, A30-A31).
 ------------------------------------------------------------------------- */
 
 #ifndef LIGGGHTS_SINTER_PIECEWISE_PROGRAM_H
@@ -69,8 +70,11 @@ public:
   double end_time() const { return times_.back(); }
   double max_value() const { double m = values_[0]; for (size_t k = 1; k < values_.size(); ++k) if (values_[k] > m) m = values_[k]; return m; }
   double min_value() const { double m = values_[0]; for (size_t k = 1; k < values_.size(); ++k) if (values_[k] < m) m = values_[k]; return m; }
-  double breakpoint_time(int k) const { return times_[k]; }
-  double breakpoint_value(int k) const { return values_[k]; }
+  // start/end time and value of segment k (1-based): the schedule's stages (ProcessClock)
+  double segment_start_time(int k) const { return times_[k - 1]; }
+  double segment_end_time(int k) const { return times_[k]; }
+  double segment_start_value(int k) const { return values_[k - 1]; }
+  double segment_end_value(int k) const { return values_[k]; }
 
   // 1-based segment containing t (n_segments()+1 after the end)
   int segment(double t) const
@@ -145,6 +149,88 @@ struct ProgramClock {
   void rebase(long long step) { t_base = t; step_base = step; }
   double advance(long long step, double dt) { return t = t_base + (step - step_base) * dt; }
 };
+
+
+// Simulated time tau -> process time t of a temperature schedule (A30, A31): t advances `hot`
+// process seconds per simulated second, and `cold` in the segments with no time-dependent
+// physics: heating ramps at or below T_on (the lowest activation temperature; none sinters) and
+// cooling ramps (every contact is elastic, A13). Holds run at `hot` (the pressure program loads
+// and unloads in them). A heating ramp across T_on is split there into a cold and a hot piece of
+// the same stage. Stage k = segment k of the schedule as written; n_stages()+1 after the end.
+class ProcessClock {
+public:
+  ProcessClock() : identity_(true), n_stages_(0) {}
+
+  // from a finished program (>= 1 segment); no T_on (T_on <= 0): every segment at `hot`
+  void build(const PiecewiseLinearProgram &program, double hot, double cold, double T_on)
+  {
+    pieces_.clear();
+    identity_ = hot == 1.0 && cold == 1.0;   // unscaled: process time = simulated time, exactly
+    double tau = 0.0;
+    for (int k = 1; k <= program.n_segments(); ++k) {
+      const double t0 = program.segment_start_time(k), t1 = program.segment_end_time(k);
+      const double x0 = program.segment_start_value(k), x1 = program.segment_end_value(k);
+      if (x1 > x0 && T_on > 0.0 && x0 < T_on && T_on < x1) {
+        const double ts = t0 + (T_on - x0) / (x1 - x0) * (t1 - t0);
+        add(tau, t0, ts, cold, k);
+        add(tau, ts, t1, hot, k);
+      } else {
+        const bool is_cold = x1 < x0 || (x1 > x0 && T_on > 0.0 && x1 <= T_on);
+        add(tau, t0, t1, is_cold ? cold : hot, k);
+      }
+    }
+    n_stages_ = program.n_segments();
+  }
+
+  double process_time(double tau) const
+  {
+    if (identity_) return tau;
+    const Piece &p = piece(tau);
+    return p.t0 + (tau - p.tau0) * p.scale;
+  }
+  // process seconds per simulated second at tau (after the end: the last piece's)
+  double scale(double tau) const { return piece(tau).scale; }
+  // stage of tau: segment [start, end) of the schedule, n_stages()+1 from its end on
+  int stage(double tau) const { return tau >= end_time() ? n_stages_ + 1 : piece(tau).stage; }
+  int n_stages() const { return n_stages_; }
+  // simulated time at which stage k (1-based) ends
+  double stage_end(int k) const
+  {
+    double e = 0.0;
+    for (size_t i = 0; i < pieces_.size(); ++i) if (pieces_[i].stage <= k) e = pieces_[i].tau1;
+    return e;
+  }
+  double end_time() const { return pieces_.empty() ? 0.0 : pieces_.back().tau1; }
+
+private:
+  struct Piece { double tau0, tau1, t0, scale; int stage; };
+
+  void add(double &tau, double t0, double t1, double scale, int stage)
+  {
+    Piece p = {tau, tau + (t1 - t0) / scale, t0, scale, stage};
+    pieces_.push_back(p);
+    tau = p.tau1;
+  }
+
+  const Piece &piece(double tau) const
+  {
+    size_t i = 0;
+    while (i + 1 < pieces_.size() && tau >= pieces_[i].tau1) ++i;
+    return pieces_[i];
+  }
+
+  std::vector<Piece> pieces_;
+  bool identity_;
+  int n_stages_;
+};
+
+// Last step of the stage in progress (that of step+1) under the stage end rule of the cycle: the
+// last step strictly before the stage's end in simulated time (nearest step to the end, minus
+// one), the final stage's end step included. tau: simulated time at `step`.
+inline long long last_step_before(long long step, double tau, double tau_end, double dt, bool final_stage)
+{
+  return step + static_cast<long long>(std::ceil((tau_end - tau) / dt - 0.5)) - (final_stage ? 0 : 1);
+}
 
 } // namespace SinterLaw
 

@@ -68,7 +68,7 @@ struct PairRates {
 
 class Table {
 public:
-  Table() : ntypes_(0), T_(-1.0), cooling_(false) {}
+  Table() : ntypes_(0), T_(-1.0), cooling_(false), speedup_(1.0) {}
 
   void connect(PropertyRegistry &registry, const char *caller)
   {
@@ -102,18 +102,20 @@ public:
     T_ = -1.0;
   }
 
-  // Eq. (8)-(10) factors for all pairs at temperature T (cheap: ntypes^2 exp()).
-  void update_temperature(double T, bool cooling)
+  // Eq. (8)-(10) factors for all pairs at temperature T (cheap: ntypes^2 exp()); speedup: process
+  // seconds per simulated second (time scaling, A30): diffusion that much faster
+  void update_temperature(double T, bool cooling, double speedup)
   {
-    if (T == T_ && cooling == cooling_) return;
+    if (T == T_ && cooling == cooling_ && speedup == speedup_) return;
     T_ = T;
     cooling_ = cooling;
+    speedup_ = speedup;
     for (int i = 1; i <= ntypes_; ++i)
       for (int j = 1; j <= ntypes_; ++j) {
         const PairConstants &p = pairs_[index(i, j)];
         PairRates &r = rates_[index(i, j)];
         const double Dgb = SinterLaw::grain_boundary_diffusivity(p.D0gb, p.dHgb, T);
-        r.mobility = 8.0 * SinterLaw::effective_diffusivity(Dgb, 1.0, p.omega_delta, T) / SinterLaw::PI;
+        r.mobility = speedup * 8.0 * SinterLaw::effective_diffusivity(Dgb, 1.0, p.omega_delta, T) / SinterLaw::PI;
         r.sintering = !cooling && T >= p.T_act;
       }
   }
@@ -142,6 +144,7 @@ private:
   int ntypes_;
   double T_;
   bool cooling_;
+  double speedup_;
   std::vector<PairConstants> pairs_;
   std::vector<PairRates> rates_;
 };

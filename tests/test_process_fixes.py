@@ -146,6 +146,48 @@ def test_process_fix_input_errors(tmp_path, line, words):
         assert w in errors[0], (w, errors[0])
 
 
+def test_press_in_process_units_follows_the_temperature_clock(tmp_path):
+    """fix sinter/press clock temp units process: the pressure program in MPa and min, in the
+    process time of the temperature fix (time_scale 1e9: 1 min = 6e-8 s simulated), holding to
+    the start of stage 3; the target at given steps by hand."""
+    temp = "fix temp all sinter/temperature units process start 20 hold 2 ramp 40 rate 10 hold 1 time_scale 1e9"
+    press = ("fix press all sinter/press clock temp units process start 0 ramp 30 time 1 hold stage 3 "
+             "ramp 12 rate 36 rate_max 1e3")
+    thermo = "thermo_style custom step f_press[1] f_press[5] f_press[6] f_temp[6]\nthermo_modify format float %.15g\nthermo 1\n"
+    script = lattice_script(293.15).replace(
+        "fix temp all sinter/temperature start 293.15 hold 1 expansion", temp + " expansion").replace(
+        "run 0\n", f"{press}\n{thermo}run 3000\n")
+    th = run_liggghts(script, tmp_path).thermo[-1].set_index("Step")
+    # a step of 1e-10 s simulated is 1e-10 x 1e9 = 0.1 s of process time
+    t = th.index.to_numpy() * 0.1
+    np.testing.assert_allclose(th["temp[6]"], t, rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(th["press[6]"], t, rtol=1e-12, atol=1e-9)
+    # by hand: 0 -> 30 MPa in 60 s; held to the start of stage 3 at 2 min + 20/10 min = 240 s;
+    # then 30 -> 12 MPa at 36 MPa/min = 0.6 MPa/s: 30 s, to 270 s; 12 MPa after
+    p_hand = np.interp(t, [0, 60, 240, 270], [0, 30e6, 30e6, 12e6])
+    np.testing.assert_allclose(th["press[1]"], p_hand, rtol=1e-9, atol=1e-3)
+    assert th.loc[1200, "press[1]"] == pytest.approx(30e6, rel=1e-12)                 # 120 s: held
+    assert th.loc[2500, "press[1]"] == pytest.approx(30e6 - 0.6e6 * 10, rel=1e-9)     # 250 s: ramp down
+    assert list(th["press[5]"].loc[[100, 1000, 2500, 2800]]) == [1, 2, 3, 4]
+
+
+@pytest.mark.parametrize("line,words", [
+    ("fix press all sinter/press clock rho start 0 ramp 1 time 1 rate_max 1e3", ["clock 'rho' is not a fix sinter/temperature"]),
+    ("fix press all sinter/press clock temp units process start 0 ramp 1 time 1 hold stage 7 rate_max 1e3",
+     ["hold stage K", "stage 2..1", "got 7"]),
+    ("fix press all sinter/press start 0 ramp 1 time 1 hold stage 2 rate_max 1e3", ["hold stage K needs a schedule"]),
+    ("fix press all sinter/press units bar start 0 ramp 1 time 1 rate_max 1e3", ["units must be si or process", "'bar'"]),
+    ("fix press all sinter/press units process file pfile.txt rate_max 1e3", ["pfile.txt line 2", "'time_min p_MPa'"]),
+])
+def test_press_process_input_errors(tmp_path, line, words):
+    (tmp_path / "pfile.txt").write_text("0 0\n1 30 MPa\n")
+    script = lattice_script(293.15).replace("run 0\n", line + "\nrun 0\n")
+    errors = run_liggghts(script, tmp_path, expect_fail=True).error_lines()
+    assert len(errors) == 1, errors
+    for w in words:
+        assert w in errors[0], (w, errors[0])
+
+
 def test_press_needs_periodic_box(tmp_path):
     script = lattice_script(293.15).replace("boundary p p p", "boundary p p f").replace(
         "run 0\n", "fix press all sinter/press start 0 ramp 1e6 time 1e-6 rate_max 1e3\nrun 0\n")

@@ -1,6 +1,8 @@
 """fix sinter/temperature (src_plugin/fix_sinter_temperature.*): the prescribed program T(t), its
-outputs f_ID[1..5], programs from files, restarts and the thermal expansion of the radii, each
-against a hand calculation (breakpoints written out below, r = r_ref (1 + alpha (T - Tref)))."""
+outputs f_ID[1..12], programs from files, process units, the time map of time_scale (cold/hot,
+split at T_on), stages and their last steps, mass scaling, restarts and the thermal expansion of
+the radii, each against a hand calculation (breakpoints written out below, r = r_ref (1 + alpha
+(T - Tref)))."""
 import math
 
 import numpy as np
@@ -50,8 +52,8 @@ def common(atoms=ATOMS[:1]) -> str:
     return s
 
 
-def outputs(fix="temp", dt=0.25, every=1, dump=0) -> str:
-    cols = " ".join([f"f_{fix}"] + [f"f_{fix}[{k}]" for k in range(1, 6)])
+def outputs(fix="temp", dt=0.25, every=1, dump=0, n=5) -> str:
+    cols = " ".join([f"f_{fix}"] + [f"f_{fix}[{k}]" for k in range(1, n + 1)])
     s = f"timestep {dt}\nthermo_style custom step {cols}\nthermo_modify format float %.16g\nthermo {every}\n"
     if dump:
         s += (f"dump d all custom {dump} particles.dump id type radius mass density\n"
@@ -203,6 +205,154 @@ def test_expansion_radius_mass_density(tmp_path, tref):
     assert hot.radius[3] == 1e-6
 
 
+# ------------------------------------------------------------------------------ process units
+
+# PROGRAM above in process units by hand: 20 degC = 293.15 K, 0.5 K/s = 30 K/min, 600 s = 10 min,
+# 400 s = 20/3 min (as a rate instead: 400 K in 400 s = 60 K/min), 2 K/s = 120, 1.5 K/s = 90 K/min
+PROCESS_PROGRAM = ("units process start 20 ramp 1400 rate 30 hold 10 ramp 1000 rate 60 "
+                   "ramp 1200 rate 120 ramp 20 rate 90")
+PROCESS_FILE = "# time_min T_C\n0 20\n46 1400\n56 1400\n62.5 1000   # 62.5 min = 3750 s\n"
+PROCESS_FILE_SI = "start 293.15 ramp 1673.15 time 2760 hold 600 ramp 1273.15 time 390"
+
+
+def test_process_units_equal_hand_converted_si(tmp_path):
+    """units process (degC, K/min, min) and a process-unit file (time_min T_C) give the SI
+    programs converted by hand, at every step."""
+    (tmp_path / "program.txt").write_text(PROCESS_FILE)
+    dt, steps = 0.25, 20000
+    script = (common() + f"fix temp all sinter/temperature {PROGRAM}\n"
+              f"fix tproc all sinter/temperature {PROCESS_PROGRAM}\n"
+              "fix tfile all sinter/temperature units process file program.txt\n"
+              f"fix tsi all sinter/temperature {PROCESS_FILE_SI}\n"
+              + outputs(dt=dt).replace("thermo_style custom step", "thermo_style custom step f_tproc f_tproc[2] "
+                                       "f_tproc[4] f_tfile f_tfile[2] f_tsi f_tsi[2]") + f"run {steps}\n")
+    th = run_liggghts(script, tmp_path).thermo[0]
+    np.testing.assert_allclose(th["tproc"], th["temp"], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(th["tproc"], program_T(th.Step.to_numpy() * dt), rtol=0, atol=1e-9)
+    assert (th["tproc[2]"] == th["temp[2]"]).all()
+    np.testing.assert_allclose(th["tproc[4]"], th["temp[4]"], rtol=0, atol=1e-12)   # K/s either way
+    np.testing.assert_allclose(th["tfile"], th["tsi"], rtol=0, atol=1e-9)
+    assert (th["tfile[2]"] == th["tsi[2]"]).all()
+    assert th["tfile"].max() == pytest.approx(1673.15, abs=1e-9)
+
+
+# ------------------------------------------------------------------------------ time scaling
+
+T_ON = 956.15                    # lowest sinterActivationTemperature of nial_al2o3.in [K] (683 degC)
+SCALED = ("units process start 20 hold 1 ramp 1100 rate 20 hold 5 ramp 20 rate 20 hold 1 "
+          "time_scale 1000 cold 10000")
+# by hand, process time [s] and simulated time [s] at the pieces' ends (S = 1000, Sc = 10000):
+#   hold 60 s (hot) | 20 -> 683 degC: 663/20 min = 1989 s (cold) | 683 -> 1100: 417/20 min = 1251 s
+#   (hot) | hold 300 s (hot) | 1100 -> 20: 54 min = 3240 s (cold) | hold 60 s (hot)
+PROCESS_BREAKS = [0, 60, 2049, 3300, 3600, 6840, 6900]
+SIM_BREAKS = [0, 0.06, 0.06 + 0.1989, 0.06 + 0.1989 + 1.251, 1.8099, 1.8099 + 0.324, 2.1939]
+SCALES = [1000, 10000, 1000, 1000, 10000, 1000]
+STAGE_ENDS = [0.06, 1.5099, 1.8099, 2.1339, 2.1939]          # simulated end of stages 1..5 [s]
+# dt = 1e-3 s: the last step strictly before each end, the nearest step minus one (the final
+# stage's end step included): 60 - 1, 1510 - 1, 1810 - 1, 2134 - 1, 2194
+LAST_STEPS = [59, 1509, 1809, 2133, 2194]
+
+
+def test_time_map_cold_hot_split_at_T_on(tmp_path):
+    dt, steps = 1e-3, 2300
+    run = run_liggghts(common() + f"fix temp all sinter/temperature {SCALED}\n"
+                       + outputs(dt=dt, n=12) + f"run {steps}\n", tmp_path)
+    th = run.thermo[0].set_index("Step")
+    tau = th.index.to_numpy() * dt
+    t_hand = np.interp(tau, SIM_BREAKS, PROCESS_BREAKS)
+    inside = tau <= SIM_BREAKS[-1]
+    np.testing.assert_allclose(th["temp[6]"][inside], t_hand[inside], rtol=1e-12, atol=1e-9)
+    T_hand = np.interp(t_hand, PROCESS_BREAKS, [293.15, 293.15, T_ON, 1373.15, 1373.15, 293.15, 293.15])
+    np.testing.assert_allclose(th["temp"][inside], T_hand[inside], rtol=0, atol=1e-8)
+    # the scale of the piece each step is in (segments [start, end))
+    piece = np.searchsorted(SIM_BREAKS, tau, side="right") - 1
+    ok = inside & (np.abs(tau[:, None] - np.array(SIM_BREAKS)[None, :]).min(axis=1) > 1e-9)
+    np.testing.assert_array_equal(th["temp[11]"][ok], np.array(SCALES)[np.minimum(piece, 5)][ok])
+    # spot values by hand: T_on reached at 0.2589 s simulated = 2049 s process; 683 degC there
+    assert th.loc[259, "temp[6]"] == pytest.approx(2049 + 0.1e-3 * 1000, rel=1e-12)
+    assert th.loc[100, "temp[6]"] == pytest.approx(60 + 0.04 * 10000, rel=1e-12)   # cold heating
+    assert th.loc[100, "temp[5]"] == pytest.approx(20 + 400 / 60 * 20, rel=1e-12)
+    # the split ramp stays one stage (2); stage end steps and steps left, counted by hand
+    stage_hand = np.searchsorted(LAST_STEPS, th.index.to_numpy(), side="left") + 1
+    np.testing.assert_array_equal(th["temp[7]"][1:], np.minimum(stage_hand, 5)[1:])
+    assert th.loc[0, "temp[7]"] == 1 and th.loc[59, "temp[7]"] == 1 and th.loc[60, "temp[7]"] == 2
+    for step, last in [(0, 59), (58, 59), (59, 1509), (60, 1509), (1509, 1809), (2133, 2194), (2193, 2194)]:
+        assert th.loc[step, "temp[8]"] == last, step
+        assert th.loc[step, "temp[9]"] == last - step, step
+    assert th.loc[2194, "temp[9]"] == 0 and th.loc[2300, "temp[8]"] == 2300
+    assert (th["temp[12]"] == 2194).all()
+    np.testing.assert_allclose(th["temp[10]"][inside], tau[inside] / 2.1939, rtol=1e-12)
+
+
+def test_runs_of_steps_left_end_on_the_stage_ends(tmp_path):
+    """`run ${n}` with n = f_ID[9] between runs: each run ends on the stage's last step, and the
+    thermo at a run's start shows the stage it begins (as the cycle script's stage column)."""
+    script = (common() + f"fix temp all sinter/temperature {SCALED}\n" + outputs(dt=1e-3, every=1000, n=12)
+              + "variable steps equal f_temp[9]\n" + "run ${steps}\n" * 5)
+    run = run_liggghts(script, tmp_path)
+    assert [int(b.Step.iloc[-1]) for b in run.thermo] == LAST_STEPS
+    assert [int(b["temp[7]"].iloc[0]) for b in run.thermo] == [1, 2, 3, 4, 5]
+    assert [int(b["temp[7]"].iloc[-1]) for b in run.thermo] == [1, 2, 3, 4, 5]
+
+
+def test_no_time_scale_keeps_simulated_time(tmp_path):
+    """Without time_scale the process time is the simulated time and the scale is 1."""
+    run = run_liggghts(common() + f"fix temp all sinter/temperature {PROGRAM}\n" + outputs(dt=0.25, n=12)
+                       + "run 100\n", tmp_path)
+    th = run.thermo[0]
+    np.testing.assert_array_equal(th["temp[6]"], th["temp[3]"])
+    assert (th["temp[11]"] == 1).all()
+
+
+def test_time_scale_speeds_up_the_necks_as_D0_times_S(tmp_path):
+    """Two NiAl particles sintering at 1400 degC: time_scale S makes the model's mobility S times
+    larger, i.e. the same contact history as D0gb x S typed in by hand (unscaled program)."""
+    from two_particle import TwoParticle
+    S = 1e4
+    kw = dict(steps=40000, every=2000, dt=2.5e-6)
+    scaled = TwoParticle(program=f"start 1673.15 hold 1e12 time_scale {S}", **kw).run(tmp_path / "scaled")
+    by_hand = TwoParticle(program="start 1673.15 hold 1e9", **kw).run(tmp_path / "hand",
+                                                                       variables={"D0_11": 2.55e-5 * S})
+    assert len(scaled) == len(by_hand) > 10
+    assert (scaled.state == by_hand.state).all()
+    np.testing.assert_allclose(scaled.neck, by_hand.neck, rtol=1e-9)
+    np.testing.assert_allclose(scaled.u, by_hand.u, rtol=1e-9)
+    assert scaled.neck.iloc[-1] > 1.5 * scaled.neck[scaled.state == 1].iloc[0]     # the necks did grow
+    unscaled = TwoParticle(program="start 1673.15 hold 1e9", **kw).run(tmp_path / "unscaled")
+    assert unscaled.neck.iloc[-1] < 0.8 * scaled.neck.iloc[-1]                      # and S mattered
+
+
+# ------------------------------------------------------------------------------ mass scaling
+
+
+def test_mass_scale_sets_masses_once_and_survives_restart(tmp_path):
+    """rmass = M rho_type 4/3 pi r^3 whatever the data said, the step dt_real sqrt(M); again after a
+    restart (no second scaling), with the expansion on."""
+    M, rho = 1e4, {1: 5910.0, 2: 3970.0, 3: 7850.0}
+    fix = (f"fix temp all sinter/temperature start 293.15 ramp 1293.15 rate 1 mass_scale {M} density 5910 3970 7850 "
+           f"timestep 2e-3 {EXPANSION}\n")
+    thermo = "thermo_style custom step dt f_temp\nthermo_modify format float %.16g\nthermo 10\n"
+    dump = ("dump d all custom 10 particles.dump id type radius mass density\n"
+            'dump_modify d sort id format "%d %d %.16g %.16g %.16g"\n')
+    first = common(ATOMS) + fix + thermo + dump + "run 50\nwrite_restart state.restart\n"
+    r1 = run_liggghts(first, tmp_path)
+    second = (f"read_restart state.restart\ncommunicate single vel yes\nnewton off\nneigh_modify delay 0\n"
+              + materials() + "pair_style gran model hertz tangential history\npair_coeff * *\n" + fix + thermo
+              + dump.replace("particles.dump", "again.dump") + "run 50\n")
+    r2 = run_liggghts(second, tmp_path)
+    assert r1.thermo[0].Dt.iloc[0] == pytest.approx(2e-3 * 100, rel=1e-15)
+    assert r2.thermo[0].Dt.iloc[0] == pytest.approx(2e-3 * 100, rel=1e-15)
+    f1 = frames(tmp_path)
+    f2 = {s: a.set_index("id") for s, _, a in liggghts_sinter.read_dump(tmp_path / "again.dump")}
+    assert min(f2) == 50 and max(f2) == 100
+    for fr in (f1, f2):
+        for step, atoms in fr.items():
+            for i, (typ, _, r) in enumerate(ATOMS, 1):
+                m = 4 / 3 * math.pi * r ** 3 * M * rho[typ]            # the data said 5910 for all
+                assert atoms.mass[i] == pytest.approx(m, rel=1e-12), (step, i)
+                assert atoms.density[i] * 4 / 3 * math.pi * atoms.radius[i] ** 3 == pytest.approx(m, rel=1e-12)
+
+
 # ------------------------------------------------------------------------------ invalid input
 
 BAD_FILE_TIMES = "# time temperature\n0 293.15\n100 1293.15\n\n100 1393.15  # same time\n"
@@ -247,6 +397,24 @@ ERRORS = [
     case("file-three-columns", "file program.txt", ["program.txt line 2", "two numbers"], "0 293.15\n10 393.15 K\n"),
     case("file-negative-T", "file program.txt", ["program.txt line 2", "must be > 0 K"], "0 293.15\n10 -5\n"),
     case("file-one-point", "file program.txt", ["empty temperature program"], "# only a start\n0 293.15\n"),
+    case("unknown-unit", "units celsius start 20 hold 1", ["units must be si or process", "'celsius'"]),
+    case("process-file-malformed", "units process file program.txt",
+         ["program.txt line 3", "expected two numbers 'time_min T_C'"], "# time_min T_C\n0 20\n5 1000 degC\n"),
+    case("process-file-time-decreases", "units process file program.txt",
+         ["program.txt line 3", "time must increase", "-60 s"], "0 20\n2 1000\n1 500\n"),
+    case("process-below-0K", "units process start -300 hold 1", ["temperature must be > 0 K", "got -26.85 K"]),
+    case("time-scale-0", "start 293.15 hold 10 time_scale 0", ["time_scale must be > 0", "got 0"]),
+    case("time-scale-negative", "start 293.15 hold 10 time_scale -5", ["time_scale must be > 0", "got -5"]),
+    case("cold-scale-0", "start 293.15 hold 10 time_scale 10 cold 0", ["time_scale cold must be > 0"]),
+    case("cold-without-T_on", "UNFIX start 293.15 hold 10 time_scale 10 cold 100",
+         ["cold needs the activation temperatures", "sinterActivationTemperature"]),
+    case("mass-scale-0", "start 293.15 hold 10 mass_scale 0 density 1 1 1", ["mass_scale must be > 0"]),
+    case("mass-scale-no-density", "start 293.15 hold 10 mass_scale 10 5910 3970 0",
+         ["syntax is 'mass_scale M density rho1 .. rho3'"]),
+    case("mass-scale-density-0", "start 293.15 hold 10 mass_scale 10 density 5910 0 1",
+         ["mass_scale density must be > 0", "got 0"]),
+    case("timestep-negative", "start 293.15 hold 10 timestep -1", ["timestep must be > 0"]),
+    case("hold-stage-without-clock", "start 293.15 hold 10 hold stage 2", ["hold stage K needs a schedule"]),
 ]
 
 
@@ -254,7 +422,9 @@ ERRORS = [
 def test_invalid_input_fails_with_one_clear_error(tmp_path, program, file_text, words):
     if file_text is not None:
         (tmp_path / "program.txt").write_text(file_text)
-    run = run_liggghts(common() + f"fix temp all sinter/temperature {program}\n" + outputs() + "run 10\n",
+    unfix = "unfix s_Tact\n" if program.startswith("UNFIX ") else ""     # no activation temperatures
+    program = program.replace("UNFIX ", "")
+    run = run_liggghts(common() + unfix + f"fix temp all sinter/temperature {program}\n" + outputs() + "run 10\n",
                        tmp_path, expect_fail=True)
     errors = run.error_lines()
     assert len(errors) == 1, errors                               # one rank: one ERROR line
