@@ -74,6 +74,20 @@ def test_census_of_hand_placed_contacts(tmp_path, nprocs):
     assert 0 < got["11"]["lens"] < 1e-3 * 4 / 3 * math.pi * 1.5e-6 ** 3
 
 
+def test_census_totals_over_all_pairs(tmp_path):
+    """The global vector c_ID[1..6]: sums over the type pairs of the hand calculation, [4] the mean
+    a/r_min over all three contacts."""
+    s = script().replace("thermo_style custom step ", "thermo_style custom step "
+                         + " ".join(f"c_census[{c + 1}]" for c in range(6)) + " ")
+    values = run_liggghts(s, tmp_path).thermo[-1].iloc[-1].to_numpy()[1:7]
+    got = dict(zip(COLUMNS, values))
+    want = [expected(i, j) for i, j in ((1, 2), (1, 3), (4, 5))]
+    for c in ("contacts", "sintering", "bonds", "lens", "energy"):
+        assert got[c] == pytest.approx(sum(w[c] for w in want), rel=1e-9, abs=1e-300), c
+    assert got["neck"] == pytest.approx(sum(w["neck"] for w in want) / 3, rel=1e-9)
+    assert got["contacts"] == 3
+
+
 def test_census_counts_a_sintering_contact_and_its_bond(tmp_path):
     """Two NiAl particles above T_act: one contact in the sintering state, then (cooling) a bond."""
     s = script().replace("start 293.15 hold 1", "start 1673.15 hold 2e-12 ramp 1600 time 1e-11")

@@ -156,7 +156,7 @@ def test_press_in_process_units_follows_the_temperature_clock(tmp_path):
     thermo = "thermo_style custom step f_press[1] f_press[5] f_press[6] f_temp[6]\nthermo_modify format float %.15g\nthermo 1\n"
     script = lattice_script(293.15).replace(
         "fix temp all sinter/temperature start 293.15 hold 1 expansion", temp + " expansion").replace(
-        "run 0\n", f"{press}\n{thermo}run 3000\n")
+        "run 0\n", f"{press}\n{thermo}run 3000\n").split("variable r equal")[0]
     th = run_liggghts(script, tmp_path).thermo[-1].set_index("Step")
     # a step of 1e-10 s simulated is 1e-10 x 1e9 = 0.1 s of process time
     t = th.index.to_numpy() * 0.1
