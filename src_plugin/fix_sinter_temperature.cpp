@@ -52,7 +52,7 @@ FixSinterTemperature::FixSinterTemperature(LAMMPS *lmp, int narg, char **arg) :
         iarg += 2;
       }
     } else if (strcmp(kw, "mass_scale") == 0) {
-      if (iarg + 2 + ntypes >= narg + 1 || strcmp(arg[iarg + 2], "density") != 0) {
+      if (iarg + 2 + ntypes >= narg || strcmp(arg[iarg + 2], "density") != 0) {
         char msg[200];
         snprintf(msg, sizeof(msg), "%s: syntax is 'mass_scale M density rho1 .. rho%d' (true density per atom type, kg/m^3)", FIXNAME, ntypes);
         error->all(FLERR, msg);

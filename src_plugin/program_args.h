@@ -130,7 +130,8 @@ inline int parse_program(LAMMPS_NS::Error *error, const char *fix, int iarg, int
       const double k = parse_number(error, fix, arg[iarg + 2], "hold stage");
       if (k != std::floor(k) || k < 2 || k > schedule->n_segments()) {
         char msg[200];
-        snprintf(msg, sizeof(msg), "hold stage K: K must be a stage 2..%d of the schedule, got %g", schedule->n_segments(), k);
+        snprintf(msg, sizeof(msg), "hold stage K: K must be a later stage of the schedule (2..N, N = %d stages), got %g",
+                 schedule->n_segments(), k);
         raise_if(error, fix, msg);
       }
       raise_if(error, fix, program.hold(schedule->segment_start_time(static_cast<int>(k)) - program.end_time()));

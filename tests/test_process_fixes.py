@@ -174,7 +174,7 @@ def test_press_in_process_units_follows_the_temperature_clock(tmp_path):
 @pytest.mark.parametrize("line,words", [
     ("fix press all sinter/press clock rho start 0 ramp 1 time 1 rate_max 1e3", ["clock 'rho' is not a fix sinter/temperature"]),
     ("fix press all sinter/press clock temp units process start 0 ramp 1 time 1 hold stage 7 rate_max 1e3",
-     ["hold stage K", "stage 2..1", "got 7"]),
+     ["hold stage K", "N = 1 stages", "got 7"]),
     ("fix press all sinter/press start 0 ramp 1 time 1 hold stage 2 rate_max 1e3", ["hold stage K needs a schedule"]),
     ("fix press all sinter/press units bar start 0 ramp 1 time 1 rate_max 1e3", ["units must be si or process", "'bar'"]),
     ("fix press all sinter/press units process file pfile.txt rate_max 1e3", ["pfile.txt line 2", "'time_min p_MPa'"]),

@@ -411,6 +411,8 @@ ERRORS = [
     case("mass-scale-0", "start 293.15 hold 10 mass_scale 0 density 1 1 1", ["mass_scale must be > 0"]),
     case("mass-scale-no-density", "start 293.15 hold 10 mass_scale 10 5910 3970 0",
          ["syntax is 'mass_scale M density rho1 .. rho3'"]),
+    case("mass-scale-too-few", "start 293.15 hold 10 mass_scale 10 density 5910 3970",
+         ["syntax is 'mass_scale M density rho1 .. rho3'"]),
     case("mass-scale-density-0", "start 293.15 hold 10 mass_scale 10 density 5910 0 1",
          ["mass_scale density must be > 0", "got 0"]),
     case("timestep-negative", "start 293.15 hold 10 timestep -1", ["timestep must be > 0"]),
