@@ -83,7 +83,7 @@ public:
 
   inline void beginPass(SurfacesIntersectData &, ForceData &, ForceData &)
   {
-    table.update_temperature(fixT->temperature(), fixT->cooling(), 1.0);
+    table.update_temperature(fixT->temperature(), fixT->cooling(), fixT->time_scale());
   }
 
   inline void endPass(SurfacesIntersectData &, ForceData &, ForceData &) {}
