@@ -15,6 +15,7 @@
 #include "force.h"
 #include "pair.h"
 #include "update.h"
+#include <climits>
 #include <cmath>
 #include <algorithm>
 #include <cstring>
@@ -146,22 +147,84 @@ void FixSinterPress::pre_exchange()
     }
   }
   std::sort(touching.begin(), touching.end());
-  int bad[2] = {0, 0}, bad_all[2] = {0, 0};
-  for (size_t k = 1; k < touching.size(); ++k)
-    if (touching[k] == touching[k - 1]) {
-      bad[0] = tag[touching[k].first];
-      bad[1] = touching[k].second;
-      break;
-    }
-  MPI_Allreduce(bad, bad_all, 2, MPI_INT, MPI_MAX, world);
-  if (bad_all[0]) {
-    char msg[500];
-    snprintf(msg, sizeof(msg), "fix sinter/press: particle %d touches two periodic images of particle %d "
-             "(box %g x %g x %g m): the specimen is too small for its largest particles at this density, and "
-             "LIGGGHTS keeps one contact history per partner; use a larger specimen (liggghts-sinter "
-             "generate --scale)", bad_all[0], bad_all[1], domain->xprd, domain->yprd, domain->zprd);
-    error->all(FLERR, msg);
+  // one whole record (ids and radii of one pair): this rank's repeated entry of the lowest ids, then
+  // the rank holding the lowest atom id of all sends its record (a reduction of each field on its own
+  // would mix the pairs found on different ranks)
+  double rec[4] = {0.0, 0.0, 0.0, 0.0};         // id_a, id_b, r_a, r_b
+  struct { int id; int rank; } mine = {INT_MAX, comm->me}, lowest;
+  int partner = INT_MAX;
+  for (size_t k = 1; k < touching.size(); ++k) {
+    if (touching[k] != touching[k - 1]) continue;
+    const int a = tag[touching[k].first], b = touching[k].second;
+    if (a > mine.id || (a == mine.id && b >= partner)) continue;
+    const int jb = atom->map(b);
+    mine.id = a;
+    partner = b;
+    rec[0] = a;
+    rec[1] = b;
+    rec[2] = radius[touching[k].first];
+    rec[3] = jb >= 0 ? radius[jb] : 0.0;
   }
+  MPI_Allreduce(&mine, &lowest, 1, MPI_2INT, MPI_MINLOC, world);
+  if (lowest.id == INT_MAX) return;
+  MPI_Bcast(rec, 4, MPI_DOUBLE, lowest.rank, world);
+  char other[80];
+  if (rec[0] == rec[1]) snprintf(other, sizeof(other), "itself");
+  else snprintf(other, sizeof(other), "particle %.0f (r %.4g um)", rec[1], rec[3] * 1e6);
+  char msg[600];
+  snprintf(msg, sizeof(msg), "fix sinter/press: particle %.0f (r %.4g um) touches two periodic images of %s "
+           "(box %g x %g x %g m): the specimen is too small for its largest particles at this density, and "
+           "LIGGGHTS keeps one contact history per partner; use a larger specimen (liggghts-sinter "
+           "generate --scale)", rec[0], rec[2] * 1e6, other, domain->xprd, domain->yprd, domain->zprd);
+  error->all(FLERR, msg);
+}
+
+// First run: can this specimen, pressed to rho_max, come to touch two periodic images of one particle
+// (A27)? The rule and the message of liggghts-sinter generate (periodic_image_rule.h), on the radii
+// and box the run starts with.
+void FixSinterPress::check_specimen_size()
+{
+  size_checked_ = true;
+  const double *radius = atom->radius;
+  const int *tag = atom->tag;
+  double volume = 0.0, top[4] = {0.0, 0.0, 0.0, 0.0};   // r1, id1, r2, id2 of this rank
+  // larger radius first, the lower id among equal radii (as the Python twin sorts)
+  struct Larger {
+    static bool first(double r, double id, double r_other, double id_other)
+    { return r > r_other || (r == r_other && id < id_other); }
+  };
+  for (int i = 0; i < atom->nlocal; ++i) {
+    const double r = radius[i], id = tag[i];
+    volume += 4.0 / 3.0 * M_PI * r * r * r;
+    if (top[1] == 0.0 || Larger::first(r, id, top[0], top[1])) {
+      top[2] = top[0]; top[3] = top[1]; top[0] = r; top[1] = id;
+    } else if (top[3] == 0.0 || Larger::first(r, id, top[2], top[3])) {
+      top[2] = r; top[3] = id;
+    }
+  }
+  double solid_volume = 0.0;
+  MPI_Allreduce(&volume, &solid_volume, 1, MPI_DOUBLE, MPI_SUM, world);
+  std::vector<double> all(4 * comm->nprocs);
+  MPI_Allgather(top, 4, MPI_DOUBLE, &all[0], 4, MPI_DOUBLE, world);
+  double best[4] = {0.0, 0.0, 0.0, 0.0};
+  for (size_t k = 0; k < all.size(); k += 2) {
+    const double r = all[k], id = all[k + 1];
+    if (id == 0.0) continue;
+    if (best[1] == 0.0 || Larger::first(r, id, best[0], best[1])) {
+      best[2] = best[0]; best[3] = best[1]; best[0] = r; best[1] = id;
+    } else if (best[3] == 0.0 || Larger::first(r, id, best[2], best[3])) {
+      best[2] = r; best[3] = id;
+    }
+  }
+  const LIGGGHTS_SINTER::ImageCheck c = LIGGGHTS_SINTER::periodic_image_check(domain->xprd, domain->yprd,
+      domain->zprd, solid_volume, best[0], best[2], rho_max_, neighbor->contactDistanceFactor,
+      LIGGGHTS_SINTER::EXPANSION_MAX);
+  if (c.safe) return;
+  const std::string msg = std::string("fix sinter/press: ") +
+      LIGGGHTS_SINTER::image_message(c, (long)best[1], (long)best[3], best[0], best[2]) +
+      "; use a larger specimen (liggghts-sinter generate names the smallest safe scale), or declare the densest "
+      "state of a run that stays less dense with fix_modify " + id + " rho_max";
+  error->all(FLERR, msg.c_str());
 }
 
 // stresses xx, yy, zz, compression positive (LAMMPS pressure sign), from the virial of the last force call
@@ -173,6 +236,7 @@ void FixSinterPress::measure_stresses()
 
 void FixSinterPress::setup(int)
 {
+  if (!size_checked_) check_specimen_size();
   p_target_ = program_.value(clock_.t);
   measure_stresses();
   p_measured_ = stress_[2];
@@ -220,6 +284,13 @@ void FixSinterPress::end_of_step()
 // fix_modify ID lateral rigid|open|free: change the die between stages (e.g. free to eject)
 int FixSinterPress::modify_param(int narg, char **arg)
 {
+  if (strcmp(arg[0], "rho_max") == 0) {       // densest rho_rel the run may reach (start check, A27)
+    if (narg < 2) error->all(FLERR, "fix_modify sinter/press: rho_max needs a relative density");
+    rho_max_ = LIGGGHTS_SINTER::parse_number(error, FIXNAME, arg[1], "rho_max");
+    if (rho_max_ < 0.0) error->all(FLERR, "fix_modify sinter/press: rho_max must be >= 0");
+    size_checked_ = false;
+    return 2;
+  }
   if (strcmp(arg[0], "lateral") != 0) return 0;
   if (narg < 2) error->all(FLERR, "fix_modify sinter/press: lateral needs rigid, open or free");
   lateral_ = parse_lateral(arg[1]);

@@ -35,7 +35,10 @@
    ERROR when a particle touches two periodic images of another one (checked
    on reneighbouring steps): the specimen is too small for its largest
    particles at the density reached (LIGGGHTS keeps one contact history per
-   partner id).
+   partner id). ERROR at the start of the first run when the specimen could
+   get there: pressed to rho_max (fix_modify ID rho_max R, default 1.02; 0:
+   the present box) its shortest length is not above 2 f E (r1 + r2)
+   (periodic_image_rule.h, A27).
 ------------------------------------------------------------------------- */
 
 #ifdef FIX_CLASS
@@ -47,6 +50,7 @@ FixStyle(sinter/press,FixSinterPress)
 
 #include "fix.h"
 #include "piecewise_program.h"
+#include "periodic_image_rule.h"
 
 namespace LAMMPS_NS {
 
@@ -68,6 +72,7 @@ private:
   enum { LATERAL_RIGID, LATERAL_OPEN, LATERAL_FREE };
   void measure_stresses();
   int parse_lateral(const char *);
+  void check_specimen_size();
 
   SinterLaw::PiecewiseLinearProgram program_;
   SinterLaw::ProgramClock clock_;   // program time [s]
@@ -78,6 +83,8 @@ private:
   double p_target_, p_measured_, strain_rate_;
   char *id_temp_, *id_press_;
   class Compute *pressure_;
+  double rho_max_ = LIGGGHTS_SINTER::RHO_MAX;   // densest rho_rel for the start-of-run check (A27)
+  bool size_checked_ = false;
 };
 
 }

@@ -225,7 +225,7 @@ def _check_dense(folder, res, loose_sizes, phi=0.60):
 
 
 def test_reduced_specimen_compaction(tmp_path):
-    res = sp.generate(tmp_path, scale=0.04, seed=4, log=lambda *a: None)
+    res = sp.generate(tmp_path, scale=0.04, seed=4, log=lambda *a: None, rho_max=0)     # generated only (A27)
     assert res["particles"] == 198
     _check_dense(tmp_path, res, pd.read_csv(tmp_path / "sizes.csv"))
     assert json.loads((tmp_path / "checks.json").read_text())["fabric_ratio"] == res["fabric_ratio"]
@@ -233,7 +233,7 @@ def test_reduced_specimen_compaction(tmp_path):
 
 @pytest.mark.mpi
 def test_reduced_specimen_compaction_two_ranks_mass_scaled(tmp_path):
-    res = sp.generate(tmp_path, scale=0.05, seed=3, nprocs=2, mass_scale=100, log=lambda *a: None)
+    res = sp.generate(tmp_path, scale=0.05, seed=3, nprocs=2, mass_scale=100, log=lambda *a: None, rho_max=0)
     assert res["dt"] == pytest.approx(10 * sp.time_step(pd.read_csv(tmp_path / "sizes.csv")), rel=1e-9)
     _check_dense(tmp_path, res, pd.read_csv(tmp_path / "sizes.csv"))
 

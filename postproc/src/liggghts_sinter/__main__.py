@@ -15,6 +15,10 @@ def _generate_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--phi-loose", type=float, default=0.3, help="packing fraction of the loose packing")
     p.add_argument("--phi", type=float, default=0.60, help="target packing fraction of the compaction")
+    from .box_safety import RHO_MAX
+    p.add_argument("--rho-max", type=float, default=RHO_MAX,
+                   help=f"densest relative density the specimen will be pressed to (default {RHO_MAX}: a hot-press cycle); "
+                        "the box must stay larger than its two largest particles there (A27; 0: the box at --phi)")
     p.add_argument("--mass-scale", type=float, default=1.0, help="density factor (time/mass scaling)")
     p.add_argument("--compact", action=argparse.BooleanOptionalAction, default=True,
                    help="run LIGGGHTS (examples/specimen/in.generate) and check the dense specimen")
@@ -51,7 +55,7 @@ def _generate(args) -> int:
     try:
         res = specimen.generate(args.out, phases, scale=args.scale, seed=args.seed, phi_loose=args.phi_loose,
                                 phi=args.phi, mass_scale=args.mass_scale, compact=args.compact,
-                                nprocs=args.np, ncell=args.ncell, gap=args.contact_gap)
+                                nprocs=args.np, ncell=args.ncell, gap=args.contact_gap, rho_max=args.rho_max)
     except (ValueError, RuntimeError, OSError) as exc:
         print(f"ERROR: {exc}", file=sys.stderr)
         return 2

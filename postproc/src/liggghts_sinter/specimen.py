@@ -32,6 +32,8 @@ import pandas as pd
 from scipy import optimize
 from scipy.special import ndtr, ndtri
 
+from . import box_safety
+
 # Table 1 (sizes: diameters in um), densities of Table 2 [kg/m^3], E and nu as in
 # examples/materials/nial_al2o3.in (only used for the time step).
 TABLE1_PHASES = (
@@ -205,23 +207,24 @@ def format_statistics(stats: pd.DataFrame) -> str:
 # --- loose packing -----------------------------------------------------------------------------
 
 def loose_packing(diameters_m, types=None, phi: float = 0.3, rng: np.random.Generator | None = None,
-                  max_attempts: int = 20000) -> tuple[float, np.ndarray]:
-    """Random sequential addition of non-overlapping spheres in a periodic cube.
+                  max_attempts: int = 20000, aspect: float = 1.0) -> tuple[float, np.ndarray]:
+    """Random sequential addition of non-overlapping spheres in a periodic cube (``aspect`` 1) or a
+    box of lengths (L, L, aspect L) (box_safety.pressed_aspect: ends cubic when pressed, A28).
 
     The cube's edge L gives packing fraction ``phi``: L^3 = sum(pi d^3 / 6) / phi. Spheres are
     placed largest first at uniform random positions, rejected if they overlap (minimum image)
     a placed sphere; a grid of cells (about the median diameter wide), in which every placed
     sphere is registered in all cells its bounding box touches, limits the overlap checks.
-    Returns (L, positions in [0, L)^3 in the input order). ``types`` is unused (the placement
+    Returns (L, positions in [0, L)^3 in the input order; with an aspect, L = the 3 lengths). ``types`` is unused (the placement
     is blind to the phase, giving a random mixture) and accepted for symmetry with write_data.
     """
     d = np.asarray(diameters_m, dtype=float)
     rng = rng if rng is not None else np.random.default_rng()
-    L = (np.sum(np.pi * d ** 3 / 6) / phi) ** (1 / 3)
-    if d.max() >= L / 2:
-        raise ValueError(f"largest diameter {d.max():.3g} m is not below half the box edge {L:.3g} m: "
+    L = (np.sum(np.pi * d ** 3 / 6) / (phi * aspect)) ** (1 / 3) * np.array([1.0, 1.0, aspect])
+    if d.max() >= L.min() / 2:
+        raise ValueError(f"largest diameter {d.max():.3g} m is not below half the box edge {L.min():.3g} m: "
                          "use more particles or a lower phi")
-    nc = max(1, min(int(L / np.median(d)), 64))
+    nc = np.maximum(1, np.minimum((L / np.median(d)).astype(int), 64))
     cell = L / nc
     grid: dict[tuple, list] = {}
     pos = np.zeros((len(d), 3))
@@ -229,12 +232,12 @@ def loose_packing(diameters_m, types=None, phi: float = 0.3, rng: np.random.Gene
 
     def cells(x, rad):
         lo, hi = np.floor((x - rad) / cell).astype(int), np.floor((x + rad) / cell).astype(int)
-        rx, ry, rz = (np.unique(np.arange(a, b + 1) % nc) for a, b in zip(lo, hi))
+        rx, ry, rz = (np.unique(np.arange(a, b + 1) % n) for a, b, n in zip(lo, hi, nc))
         return [(i, j, k) for i in rx for j in ry for k in rz]
 
     for i in np.argsort(-d, kind="stable"):
         for _ in range(max_attempts):
-            x = rng.uniform(0, L, 3)
+            x = rng.uniform(0, L)
             cs = cells(x, r[i])
             near = {j for c in cs for j in grid.get(c, ())}
             if near:
@@ -250,7 +253,7 @@ def loose_packing(diameters_m, types=None, phi: float = 0.3, rng: np.random.Gene
         else:
             raise RuntimeError(f"could not place sphere {i} (d = {d[i]:.3g} m) in {max_attempts} attempts "
                                f"at phi = {phi}: lower phi")
-    return float(L), pos
+    return (float(L[0]) if aspect == 1.0 else L), pos
 
 
 # --- LIGGGHTS data file ------------------------------------------------------------------------
@@ -382,29 +385,29 @@ BAND_SIGMAS = 3.0       # uniformity: every cell within mean +- this x the rando
 
 
 def make_loose(out_dir, phases=TABLE1_PHASES, scale: float = 1.0, seed: int = 1, phi_loose: float = 0.3,
-               mass_scale: float = 1.0, phi: float = 0.60) -> dict:
+               mass_scale: float = 1.0, phi: float = 0.60, rho_max: float = box_safety.RHO_MAX) -> dict:
     """Sizes + loose packing: writes out_dir/loose.data and out_dir/sizes.csv (id, type,
-    diameter_um). Returns dict(sizes, box, positions, dt, gamma, vtol): the time step (0.15 x
-    the smallest Rayleigh time), fix viscous coefficient (DAMPING_STEPS rule) and relaxation
-    tolerance for in.generate. ValueError if the largest particle is not below half the edge
-    of the box compacted to ``phi`` (it would touch two periodic images of one neighbour)."""
+    diameter_um). Returns dict(sizes, box, positions, dt, gamma, vtol, safety): the time step (0.15 x
+    the smallest Rayleigh time), fix viscous coefficient (DAMPING_STEPS rule), relaxation
+    tolerance for in.generate, and box_safety.report (box shape, caps). The specimen cannot outgrow
+    its box pressed to ``rho_max`` (box_safety.safe_specimen; ValueError naming the smallest safe scale)."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    sizes = generate_sizes(phases, scale=scale, seed=seed)
+    safe = box_safety.safe_specimen(lambda ph, s: generate_sizes(ph, scale=s, seed=seed), phases, scale, phi,
+                                    rho_max, seed)
+    sizes = safe["sizes"]
     d = sizes.diameter_um.to_numpy() * 1e-6
-    L_dense = (np.sum(np.pi * d ** 3 / 6) / phi) ** (1 / 3)
-    if d.max() >= L_dense / 2:
-        raise ValueError(f"largest particle ({d.max() * 1e6:.2f} um) is not below half the compacted box edge "
-                         f"({L_dense * 1e6 / 2:.2f} um at phi = {phi}): use a larger scale or another seed")
     rng = np.random.default_rng([seed, 1])          # placement: own stream, still seed-determined
-    L, pos = loose_packing(d, sizes.type.to_numpy(), phi_loose, rng)
+    L, pos = loose_packing(d, sizes.type.to_numpy(), phi_loose, rng, aspect=safe["check"]["aspect"])
     rho = {p["type"]: p["density"] for p in phases}
-    write_data(out / "loose.data", L, pos, d, sizes.type.to_numpy(), rho, mass_scale=mass_scale)
+    write_data(out / "loose.data", [(0.0, float(v)) for v in np.broadcast_to(L, 3)], pos, d, sizes.type.to_numpy(),
+               rho, mass_scale=mass_scale)
     sizes[["id", "type", "diameter_um"]].to_csv(out / "sizes.csv", index=False)
     dt = time_step(sizes, phases, mass_scale)
     rho_mean = np.average([rho[t] for t in sizes.type], weights=d ** 3) * mass_scale
     gamma = rho_mean * np.pi / 6 * d.mean() ** 3 / (DAMPING_STEPS * dt)
-    return dict(sizes=sizes, box=L, positions=pos, dt=dt, gamma=gamma, vtol=VTOL / math.sqrt(mass_scale))
+    return dict(sizes=sizes, box=L, positions=pos, dt=dt, gamma=gamma, vtol=VTOL / math.sqrt(mass_scale),
+                safety=box_safety.report(safe))
 
 
 def run_generate(out_dir, phi: float = 0.60, nprocs: int = 1, variables: dict | None = None,
@@ -493,7 +496,8 @@ def analyse_specimen(dump_path, box=None, ncell: int = 3, ceramic_type: int = 2,
 
 def generate(out_dir, phases=TABLE1_PHASES, scale: float = 1.0, seed: int = 1, phi_loose: float = 0.3,
              phi: float = 0.60, mass_scale: float = 1.0, compact: bool = True, nprocs: int = 1,
-             ncell: int = 3, gap: float = CONTACT_GAP, variables: dict | None = None, log=print) -> dict:
+             ncell: int = 3, gap: float = CONTACT_GAP, variables: dict | None = None, log=print,
+             rho_max: float = box_safety.RHO_MAX) -> dict:
     """The procedure of Sec. 3.1: sizes and loose packing (:func:`make_loose`), then with
     ``compact`` the LIGGGHTS compaction (:func:`run_generate`) and :func:`analyse_specimen`.
     Writes out_dir/checks.json and returns its content (statistics, timings, checks, ``ok``)."""
@@ -501,13 +505,16 @@ def generate(out_dir, phases=TABLE1_PHASES, scale: float = 1.0, seed: int = 1, p
     import time
     out = Path(out_dir)
     t0 = time.perf_counter()
-    loose = make_loose(out, phases, scale, seed, phi_loose, mass_scale, phi)
+    loose = make_loose(out, phases, scale, seed, phi_loose, mass_scale, phi, rho_max)
     stats = size_statistics(loose["sizes"], phases, scale)
     res = dict(scale=scale, seed=seed, phi_loose=phi_loose, phi=phi, mass_scale=mass_scale,
                particles=len(loose["sizes"]), dt=loose["dt"], gamma=loose["gamma"], vtol=loose["vtol"],
-               statistics=json.loads(stats.to_json(orient="index")), time_loose_s=time.perf_counter() - t0)
-    log(f"{out / 'loose.data'}: {len(loose['sizes'])} particles, box {loose['box'] * 1e6:.2f} um, phi {phi_loose}")
+               statistics=json.loads(stats.to_json(orient="index")), time_loose_s=time.perf_counter() - t0,
+               periodic_images=loose["safety"])
+    log(f"{out / 'loose.data'}: {len(loose['sizes'])} particles, box "
+        f"{' x '.join(f'{v * 1e6:.2f}' for v in np.broadcast_to(loose['box'], 3))} um, phi {phi_loose}")
     log(format_statistics(stats))
+    log(box_safety.format_report(loose["safety"]))
     ok = True
     if compact:
         t1 = time.perf_counter()
