@@ -500,7 +500,9 @@ def generate(out_dir, phases=TABLE1_PHASES, scale: float = 1.0, seed: int = 1, p
              rho_max: float = box_safety.RHO_MAX) -> dict:
     """The procedure of Sec. 3.1: sizes and loose packing (:func:`make_loose`), then with
     ``compact`` the LIGGGHTS compaction (:func:`run_generate`) and :func:`analyse_specimen`.
-    Writes out_dir/checks.json and returns its content (statistics, timings, checks, ``ok``)."""
+    Writes out_dir/checks.json and returns its content (statistics, timings, checks, ``ok``, and
+    ``periodic_images``: box shape and caps that keep it larger than its largest particles when
+    pressed to ``rho_max``, A27-A29)."""
     import json
     import time
     out = Path(out_dir)
