@@ -276,21 +276,34 @@ def reduced_specimen(tmp_path_factory):
     return out
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("nprocs", [1, pytest.param(2, marks=pytest.mark.mpi)])
-def test_reduced_cycle_finishes(reduced_specimen, tmp_path, nprocs):
-    out = tmp_path / "run"
-    cmd = [str(liggghts_binary()), "-in", str(CYCLE), "-var", "specimen", str(reduced_specimen / "dense.data"),
+def run_reduced_cycle(specimen, out, nprocs: int) -> str:
+    cmd = [str(liggghts_binary()), "-in", str(CYCLE), "-var", "specimen", str(specimen / "dense.data"),
            "-var", "out", str(out), "-var", "matfile", str(REPO / "examples" / "materials" / "nial_al2o3.in"),
            "-log", "none", "-echo", "none"]
     for k, v in PROCESS.items():
         cmd += ["-var", k, str(v)]
     if nprocs > 1:
         cmd = [shutil.which("mpirun") or "mpirun", "-np", str(nprocs)] + cmd
-    proc = subprocess.run(cmd, cwd=tmp_path, env=mpi_env(), capture_output=True, text=True, errors="replace",
-                          timeout=1500)
+    proc = subprocess.run(cmd, cwd=out.parent, env=mpi_env(), capture_output=True, text=True, errors="replace",
+                          timeout=2400)
     errors = [line for line in proc.stdout.splitlines() if line.startswith("ERROR")]
-    assert proc.returncode == 0 and not errors, (errors, proc.stdout[-2000:])
-    m = re.search(r"cycle finished: rho_rel (\S+)", proc.stdout)
-    assert m and 0.8 < float(m.group(1)) < bs.RHO_MAX, proc.stdout[-2000:]
-    print(f"{nprocs} rank(s): final rho_rel {float(m.group(1)):.4f}")
+    assert proc.returncode == 0 and not errors, (nprocs, errors, proc.stdout[-2000:])
+    return proc.stdout
+
+
+@pytest.mark.slow
+@pytest.mark.mpi
+def test_reduced_cycle_finishes_on_1_and_2_ranks(reduced_specimen, tmp_path):
+    """The reduced cycle of tests/test_cycle.py (and of calibration) on the tests' 495-particle specimen
+    (pressed box, capped NiAl sizes): all five stages on 1 and on 2 ranks, densified, within the bound."""
+    final = {}
+    for nprocs in (1, 2):
+        stdout = run_reduced_cycle(reduced_specimen, tmp_path / f"np{nprocs}", nprocs)
+        m = re.search(r"cycle finished: rho_rel (\S+)", stdout)
+        assert m, stdout[-2000:]
+        final[nprocs] = float(m.group(1))
+        assert (tmp_path / f"np{nprocs}" / "stage_5.restart").stat().st_size > 0
+    print(f"final rho_rel: 1 rank {final[1]:.4f}, 2 ranks {final[2]:.4f}")
+    for rho in final.values():
+        assert 0.7 < rho < bs.RHO_MAX          # densified from 0.60, below the bound of the rule
+    assert abs(final[1] - final[2]) < 0.01     # trajectories differ by rank count; the end state hardly

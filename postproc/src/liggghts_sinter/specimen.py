@@ -215,8 +215,9 @@ def loose_packing(diameters_m, types=None, phi: float = 0.3, rng: np.random.Gene
     placed largest first at uniform random positions, rejected if they overlap (minimum image)
     a placed sphere; a grid of cells (about the median diameter wide), in which every placed
     sphere is registered in all cells its bounding box touches, limits the overlap checks.
-    Returns (L, positions in [0, L)^3 in the input order; with an aspect, L = the 3 lengths). ``types`` is unused (the placement
-    is blind to the phase, giving a random mixture) and accepted for symmetry with write_data.
+    Returns (L, positions in [0, L)^3 in the input order; with an aspect, L = the 3 lengths).
+    ``types`` is unused (the placement is blind to the phase, giving a random mixture) and
+    accepted for symmetry with write_data.
     """
     d = np.asarray(diameters_m, dtype=float)
     rng = rng if rng is not None else np.random.default_rng()
