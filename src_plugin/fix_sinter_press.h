@@ -7,7 +7,7 @@
      SEGMENT = ramp p rate R | ramp p time t | hold t | hold stage K
        units si (default): Pa, Pa/s, s;  units process: MPa, MPa/min, min
      clock TEMPFIX: the program is in the process time of fix sinter/temperature TEMPFIX (one
-       time map for both, A30); `hold stage K` holds until stage K of its schedule begins.
+       time map for both, A28); `hold stage K` holds until stage K of its schedule begins.
        Without clock the program time is the simulated time.
 
    Uniaxial hot press in a box periodic in x, y and z: the x and y lengths are
@@ -39,7 +39,10 @@
    ERROR when a particle touches two periodic images of another one (checked
    on reneighbouring steps): the specimen is too small for its largest
    particles at the density reached (LIGGGHTS keeps one contact history per
-   partner id).
+   partner id). ERROR at the start of the first run when the specimen could
+   get there: pressed to rho_max (fix_modify ID rho_max R, default 1.02; 0:
+   the present box) its shortest length is not above 2 f E (r1 + r2)
+   (periodic_image_rule.h, A25).
 ------------------------------------------------------------------------- */
 
 #ifdef FIX_CLASS
@@ -51,6 +54,7 @@ FixStyle(sinter/press,FixSinterPress)
 
 #include "fix.h"
 #include "piecewise_program.h"
+#include "periodic_image_rule.h"
 
 namespace LAMMPS_NS {
 
@@ -74,6 +78,7 @@ private:
   int parse_lateral(const char *);
   double program_time() const;
   class FixSinterTemperature *find_clock();
+  void check_specimen_size();
 
   SinterLaw::PiecewiseLinearProgram program_;
   SinterLaw::ProgramClock clock_;   // program time [s]
@@ -86,6 +91,8 @@ private:
   class Compute *pressure_;
   char *id_clock_;                 // fix sinter/temperature whose process time the program follows (or NULL)
   class FixSinterTemperature *clock_fix_;
+  double rho_max_ = LIGGGHTS_SINTER::RHO_MAX;   // densest rho_rel for the start-of-run check (A25)
+  bool size_checked_ = false;
 };
 
 }

@@ -93,7 +93,7 @@ FixSinterTemperature::FixSinterTemperature(LAMMPS *lmp, int narg, char **arg) :
       error->all(FLERR, msg);
     }
   }
-  // cold scale only with an activation temperature to tell cold from hot segments (A31)
+  // cold scale only with an activation temperature to tell cold from hot segments (A29)
   map_.build(program_, hot, cold > 0.0 ? cold : hot, cold > 0.0 ? lowest_activation_temperature() : 0.0);
   if (dt_real > 0.0) {            // the real-mass step; masses M times larger -> step sqrt(M) longer
     update->dt = dt_real * std::sqrt(mass_scale_ > 0.0 ? mass_scale_ : 1.0);
@@ -253,6 +253,17 @@ double FixSinterTemperature::compute_vector(int n)
     default:   // the program's last step
       return static_cast<double>(SinterLaw::last_step_before(update->ntimestep, clock_.t, map_.end_time(), update->dt, true));
   }
+}
+
+double FixSinterTemperature::largest_expansion_factor() const
+{
+  double f = 1.0;
+  if (!expand_) return f;
+  for (size_t t = 1; t < alpha_.size(); ++t) {
+    const double hot = expansion_factor(t, program_.max_value()), cold = expansion_factor(t, program_.min_value());
+    f = std::max(f, std::max(hot, cold));
+  }
+  return f;
 }
 
 // largest radius a particle of this type reaches over the whole program (neighbour cut-off)

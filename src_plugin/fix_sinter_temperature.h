@@ -15,11 +15,11 @@
    particle radius as r = r_ref (1 + alpha_type (T - Tref)) keeping its mass
    (density adjusted). r_ref is stored per atom (restart-safe); radii in the
    data file are taken to be at Tref (default 293.15 K).
-   The program is in process time t. time_scale S (A30, A31): simulated time = t / S, and t / Sc
+   The program is in process time t. time_scale S (A28, A29): simulated time = t / S, and t / Sc
    in heating ramps at or below T_on (the lowest sinterActivationTemperature over the type
    pairs) and in cooling ramps (SinterLaw::ProcessClock); the contact model multiplies its
    mobility by the current scale (time_scale()), so diffusion runs S times faster.
-   mass_scale M density rho1 .. rhoN (A32): rmass = M rho_type 4/3 pi r_ref^3, set at every run's
+   mass_scale M density rho1 .. rhoN (A30): rmass = M rho_type 4/3 pi r_ref^3, set at every run's
    init (idempotent, so restarts and mass-scaled data files are not scaled twice).
    timestep DT: the real-mass time step; the run's step is DT sqrt(M).
    Output: f_ID = T [K]; f_ID[1..12] =
@@ -70,6 +70,8 @@ public:
   // process seconds per simulated second now: the factor of the diffusion mobility
   double time_scale() const { return map_.scale(clock_.t); }
   double expansion_coefficient(int type) const { return alpha_[type]; }
+  // largest radius factor r / r_ref that any type reaches over the program (>= 1; A15)
+  double largest_expansion_factor() const;
   double reference_temperature() const { return Tref_; }
 
 private:

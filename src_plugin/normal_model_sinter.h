@@ -40,7 +40,7 @@ class NormalModel<SINTER> : public NormalModelBase
 {
 public:
   // Bonds act up to this separation factor of r_i + r_j (history kept while in range, A12).
-  static double bondRangeFactor() { return 1.02; }
+  static double bondRangeFactor() { return SinterLaw::BOND_RANGE_FACTOR; }
 
   NormalModel(LAMMPS *lmp, IContactHistorySetup *hsetup, class ContactModelBase *cmb) :
     NormalModelBase(lmp, hsetup, cmb),

@@ -12,7 +12,7 @@
    breakpoint X stays at its last value. Segment k (1-based) spans
    [t_{k-1}, t_k); `segment(t)` is n_segments()+1 past the end.
    Errors are returned as text (empty string = fine), for the caller to raise.
-   ProcessClock maps simulated time to process time (time scaling, A30-A31).
+   ProcessClock maps simulated time to process time (time scaling, A28-A29).
 ------------------------------------------------------------------------- */
 
 #ifndef LIGGGHTS_SINTER_PIECEWISE_PROGRAM_H
@@ -151,7 +151,7 @@ struct ProgramClock {
 };
 
 
-// Simulated time tau -> process time t of a temperature schedule (A30, A31): t advances `hot`
+// Simulated time tau -> process time t of a temperature schedule (A28, A29): t advances `hot`
 // process seconds per simulated second, and `cold` in the segments with no time-dependent
 // physics: heating ramps at or below T_on (the lowest activation temperature; none sinters) and
 // cooling ramps (every contact is elastic, A13). Holds run at `hot` (the pressure program loads

@@ -3,7 +3,7 @@
    by fix sinter/temperature and fix sinter/press:
      [units si|process] start X0 SEGMENT ...   SEGMENT = ramp X rate R | ramp X time t | hold t
      [units si|process] file PATH              lines "time value", # comments, time 0 first
-   units si (default): s, K or Pa, per s. units process: min, degC or MPa, per min (A33);
+   units si (default): s, K or Pa, per s. units process: min, degC or MPa, per min (A31);
    files then hold "time_min T_C" or "time_min p_MPa" lines. A follower of a schedule (fix
    sinter/press clock ID) may also hold to the start of the schedule's stage K: hold stage K.
    Values are converted to SI on reading. Errors raise one ERROR line naming the fix, and for

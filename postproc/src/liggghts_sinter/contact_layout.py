@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 from importlib import resources
 
-__all__ = ["LAYOUT", "STATE_CODES", "STATE_LABELS", "HISTORY_NAMES", "HISTORY_COLUMNS", "INT_COLUMNS",
+__all__ = ["LAYOUT", "STATE_CODES", "STATE_LABELS", "HISTORY_NAMES", "HISTORY_COLUMNS", "INT_COLUMNS", "BOND_RANGE_FACTOR",
            "local_columns"]
 
 LAYOUT: dict = json.loads(resources.files(__package__).joinpath("data/contact_layout.json").read_text())
@@ -20,6 +20,7 @@ STATE_LABELS: dict[int, str] = {s["code"]: s["label"] for s in LAYOUT["states"]}
 HISTORY_NAMES: list[str] = [h["name"] for h in LAYOUT["history"]]                   # LIGGGHTS history names
 HISTORY_COLUMNS: list[str] = [h["column"] for h in LAYOUT["history"]]               # our column names
 INT_COLUMNS: list[str] = ["id1", "id2", "periodic", "state", "pair"]                 # integer-valued columns
+BOND_RANGE_FACTOR: float = LAYOUT["bond_range_factor"]   # history kept, bonds act, up to this x (r_i + r_j)
 
 
 def local_columns(force: bool = False, tangential: bool = False) -> list[str]:

@@ -23,6 +23,7 @@ from .. import materials as material_tables
 from ..readers import read_data_box
 from ..readers.sizes import SIZES_COLUMNS
 from .data_file import write_data
+from . import box_safety
 from .packing import CONTACT_GAP, FABRIC_MIN, analyse_specimen, loose_packing
 from .sizes import format_statistics, generate_sizes, size_statistics, table1_phases, with_material_constants
 
@@ -50,30 +51,32 @@ def time_step(df: pd.DataFrame, phases, mass_scale: float = 1.0, fraction: float
 
 
 def make_loose(out_dir, phases, scale: float = 1.0, seed: int = 1, phi_loose: float = 0.3,
-               mass_scale: float = 1.0, phi: float = 0.60, ntypes: int = 3) -> dict:
+               mass_scale: float = 1.0, phi: float = 0.60, ntypes: int = 3,
+               rho_max: float = box_safety.RHO_MAX) -> dict:
     """Sizes + loose packing: writes out_dir/loose.data (``ntypes`` atom types: those of the
-    material table) and out_dir/sizes.csv (id, type,
-    diameter_um). Returns dict(sizes, box, positions, dt, gamma, vtol): the time step (0.15 x
-    the smallest Rayleigh time), fix viscous coefficient (DAMPING_STEPS rule) and relaxation
-    tolerance for in.generate. ValueError if the largest particle is not below half the edge
-    of the box compacted to ``phi`` (it would touch two periodic images of one neighbour)."""
+    material table) and out_dir/sizes.csv (id, type, diameter_um). Returns dict(sizes, box,
+    positions, dt, gamma, vtol, safety): the time step (0.15 x the smallest Rayleigh time), fix
+    viscous coefficient (DAMPING_STEPS rule), relaxation tolerance for in.generate, and
+    box_safety.report (box shape, caps). The specimen cannot outgrow its box pressed to
+    ``rho_max`` (box_safety.safe_specimen; ValueError naming the smallest safe scale)."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    sizes = generate_sizes(phases, scale=scale, seed=seed)
+    alpha_max = max(p.get("expansion", 0.0) for p in phases)
+    safe = box_safety.safe_specimen(lambda ph, s: generate_sizes(ph, scale=s, seed=seed), phases, scale, phi,
+                                    rho_max, seed, expansion=box_safety.expansion_factor(alpha_max))
+    sizes = safe["sizes"]
     d = sizes.diameter_um.to_numpy() * 1e-6
-    L_dense = (np.sum(np.pi * d ** 3 / 6) / phi) ** (1 / 3)
-    if d.max() >= L_dense / 2:
-        raise ValueError(f"largest particle ({d.max() * 1e6:.2f} um) is not below half the compacted box edge "
-                         f"({L_dense * 1e6 / 2:.2f} um at phi = {phi}): use a larger scale or another seed")
     rng = np.random.default_rng([seed, 1])          # placement: own stream, still seed-determined
-    L, pos = loose_packing(d, phi_loose, rng)
+    L, pos = loose_packing(d, phi_loose, rng, aspect=safe["check"]["aspect"])
     rho = {p["type"]: p["density"] for p in phases}
-    write_data(out / "loose.data", L, pos, d, sizes.type.to_numpy(), rho, ntypes=ntypes, mass_scale=mass_scale)
+    write_data(out / "loose.data", [(0.0, float(v)) for v in np.broadcast_to(L, 3)], pos, d, sizes.type.to_numpy(),
+               rho, ntypes=ntypes, mass_scale=mass_scale)
     sizes[SIZES_COLUMNS].to_csv(out / "sizes.csv", index=False)
     dt = time_step(sizes, phases, mass_scale)
     rho_mean = np.average([rho[t] for t in sizes.type], weights=d ** 3) * mass_scale
     gamma = rho_mean * np.pi / 6 * d.mean() ** 3 / (DAMPING_STEPS * dt)
-    return dict(sizes=sizes, box=L, positions=pos, dt=dt, gamma=gamma, vtol=VTOL / math.sqrt(mass_scale))
+    return dict(sizes=sizes, box=L, positions=pos, dt=dt, gamma=gamma, vtol=VTOL / math.sqrt(mass_scale),
+                safety=box_safety.report(safe))
 
 
 def liggghts_binary(liggghts=None) -> Path:
@@ -119,27 +122,32 @@ def run_generate(out_dir, matfile, liggghts=None, phi: float = 0.60, nprocs: int
 def generate(out_dir, materials, phases=None, scale: float = 1.0, seed: int = 1, phi_loose: float = 0.3,
              phi: float = 0.60, mass_scale: float = 1.0, compact: bool = True, nprocs: int = 1,
              ncell: int = 3, gap: float = CONTACT_GAP, variables: dict | None = None, log=print,
-             liggghts=None) -> dict:
+             liggghts=None, rho_max: float = box_safety.RHO_MAX) -> dict:
     """The procedure of Sec. 3.1 for the material table ``materials`` (a TOML file, e.g.
     examples/materials/nial_al2o3.toml): sizes and loose packing (:func:`make_loose`), then with
     ``compact`` the LIGGGHTS compaction (:func:`run_generate` with the table's include, written to
     out_dir/materials.in, and the binary ``liggghts``) and :func:`analyse_specimen`.
     ``phases``: default the Table 1 phases of the table (:func:`table1_phases`); given phases take
     their type numbers and constants from the table by name. The data file has the table's atom
-    types. Writes out_dir/checks.json and returns its content (statistics, timings, checks, ``ok``)."""
+    types. The box stays larger than its largest particles when pressed to ``rho_max`` (A25-A27).
+    Writes out_dir/checks.json and returns its content (statistics, timings, checks, ``ok``, and
+    ``periodic_images``: box shape and caps)."""
     out = Path(out_dir)
     table = material_tables.load(materials)
     phases = table1_phases(table) if phases is None else with_material_constants(phases, table)
     if compact:                    # fail before the sizes and the packing are made
         liggghts = liggghts_binary(liggghts)
     t0 = time.perf_counter()
-    loose = make_loose(out, phases, scale, seed, phi_loose, mass_scale, phi, ntypes=table.ntypes)
+    loose = make_loose(out, phases, scale, seed, phi_loose, mass_scale, phi, ntypes=table.ntypes, rho_max=rho_max)
     stats = size_statistics(loose["sizes"], phases, scale)
     res = dict(scale=scale, seed=seed, phi_loose=phi_loose, phi=phi, mass_scale=mass_scale,
                particles=len(loose["sizes"]), dt=loose["dt"], gamma=loose["gamma"], vtol=loose["vtol"],
-               statistics=json.loads(stats.to_json(orient="index")), time_loose_s=time.perf_counter() - t0)
-    log(f"{out / 'loose.data'}: {len(loose['sizes'])} particles, box {loose['box'] * 1e6:.2f} um, phi {phi_loose}")
+               statistics=json.loads(stats.to_json(orient="index")), time_loose_s=time.perf_counter() - t0,
+               periodic_images=loose["safety"])
+    log(f"{out / 'loose.data'}: {len(loose['sizes'])} particles, box "
+        f"{' x '.join(f'{v * 1e6:.2f}' for v in np.broadcast_to(loose['box'], 3))} um, phi {phi_loose}")
     log(format_statistics(stats))
+    log(box_safety.format_report(loose["safety"]))
     ok = True
     if compact:
         t1 = time.perf_counter()

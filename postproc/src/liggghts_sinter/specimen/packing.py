@@ -24,23 +24,24 @@ BAND_SIGMAS = 3.0       # uniformity: every cell within mean +- this x the rando
 
 
 def loose_packing(diameters_m, phi: float = 0.3, rng: np.random.Generator | None = None,
-                  max_attempts: int = 20000) -> tuple[float, np.ndarray]:
-    """Random sequential addition of non-overlapping spheres in a periodic cube.
+                  max_attempts: int = 20000, aspect: float = 1.0) -> tuple[float, np.ndarray]:
+    """Random sequential addition of non-overlapping spheres in a periodic cube (``aspect`` 1) or a
+    box of lengths (L, L, aspect L) (box_safety.pressed_aspect: it ends cubic when pressed, A26).
 
     The cube's edge L gives packing fraction ``phi``: L^3 = sum(pi d^3 / 6) / phi. Spheres are
     placed largest first at uniform random positions, rejected if they overlap (minimum image)
     a placed sphere; a grid of cells (about the median diameter wide), in which every placed
     sphere is registered in all cells its bounding box touches, limits the overlap checks.
-    Returns (L, positions in [0, L)^3 in the input order). The placement is blind to the phase,
-    which gives a random mixture.
+    Returns (L, positions in [0, L)^3 in the input order; with an aspect, L = the 3 lengths). The
+    placement is blind to the phase, which gives a random mixture.
     """
     d = np.asarray(diameters_m, dtype=float)
     rng = rng if rng is not None else np.random.default_rng()
-    L = (np.sum(np.pi * d ** 3 / 6) / phi) ** (1 / 3)
-    if d.max() >= L / 2:
-        raise ValueError(f"largest diameter {d.max():.3g} m is not below half the box edge {L:.3g} m: "
+    L = (np.sum(np.pi * d ** 3 / 6) / (phi * aspect)) ** (1 / 3) * np.array([1.0, 1.0, aspect])
+    if d.max() >= L.min() / 2:
+        raise ValueError(f"largest diameter {d.max():.3g} m is not below half the box edge {L.min():.3g} m: "
                          "use more particles or a lower phi")
-    nc = max(1, min(int(L / np.median(d)), 64))
+    nc = np.maximum(1, np.minimum((L / np.median(d)).astype(int), 64))
     cell = L / nc
     grid: dict[tuple, list] = {}
     pos = np.zeros((len(d), 3))
@@ -48,12 +49,12 @@ def loose_packing(diameters_m, phi: float = 0.3, rng: np.random.Generator | None
 
     def cells(x, rad):
         lo, hi = np.floor((x - rad) / cell).astype(int), np.floor((x + rad) / cell).astype(int)
-        rx, ry, rz = (np.unique(np.arange(a, b + 1) % nc) for a, b in zip(lo, hi))
+        rx, ry, rz = (np.unique(np.arange(a, b + 1) % n) for a, b, n in zip(lo, hi, nc))
         return [(i, j, k) for i in rx for j in ry for k in rz]
 
     for i in np.argsort(-d, kind="stable"):
         for _ in range(max_attempts):
-            x = rng.uniform(0, L, 3)
+            x = rng.uniform(0, L)
             cs = cells(x, r[i])
             near = {j for c in cs for j in grid.get(c, ())}
             if near:
@@ -69,7 +70,7 @@ def loose_packing(diameters_m, phi: float = 0.3, rng: np.random.Generator | None
         else:
             raise RuntimeError(f"could not place sphere {i} (d = {d[i]:.3g} m) in {max_attempts} attempts "
                                f"at phi = {phi}: lower phi")
-    return float(L), pos
+    return (float(L[0]) if aspect == 1.0 else L), pos
 
 
 def _box(box) -> tuple[np.ndarray, np.ndarray]:

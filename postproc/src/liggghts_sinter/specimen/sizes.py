@@ -35,7 +35,7 @@ TABLE1_SIZES = {
 }
 #: the Table 1 phases with the composite's type numbers (examples/materials/nial_al2o3.toml)
 TABLE1_PHASES = tuple(dict(type=k + 1, name=name, **sizes) for k, (name, sizes) in enumerate(TABLE1_SIZES.items()))
-MATERIAL_CONSTANTS = ("density", "E", "nu")    # what the generator needs of a phase (masses, time step)
+MATERIAL_CONSTANTS = ("density", "E", "nu", "expansion")   # what the generator needs (masses, time step, A25)
 
 
 def with_material_constants(phases, table) -> list[dict]:
