@@ -25,6 +25,7 @@ from liggghts_sinter.specimen import box_safety as bs
 
 TABLE = MATERIALS / "nial_al2o3.toml"
 COMPOSITE = sp.table1_phases(material_table())     # Table 1 phases with the table's constants
+DENSITY = {p["type"]: p["density"] for p in COMPOSITE}
 
 UM = 1e-6
 E_HAND = 1 + 11.5e-6 * 1380          # NiAl radius at 1400 degC / at 20 degC
@@ -220,7 +221,7 @@ def test_start_of_run_refuses_a_hand_built_unsafe_data_file(tmp_path, nprocs):
     pos = np.vstack([big, small])
     d = np.r_[18.61e-6, 11.2e-6, np.full(len(small), 2e-6)]
     types = np.r_[1, 1, np.full(len(small), 2)]
-    sp.write_data(tmp_path / "own.data", 40e-6, pos, d, types, {p["type"]: p["density"] for p in COMPOSITE})
+    sp.write_data(tmp_path / "own.data", 40e-6, pos, d, types, DENSITY)
     run = run_liggghts(press_script(tmp_path / "own.data"), tmp_path / "run", nprocs=nprocs, expect_fail=True)
     errors = run.error_lines()
     assert len(errors) == 1, run.tail()
@@ -248,9 +249,9 @@ neigh_modify delay 0 every 1 check no
 pair_coeff * *
 create_atoms 1 single 0 0 -3e-6 units box
 create_atoms 2 single 0 0 3e-6 units box
-set atom 1 diameter 8e-6 density 5910
-set atom 2 diameter 3e-6 density 3970
-fix temp all sinter/temperature start 293.15 ramp 1673.15 time 1 expansion ${{mat_expansion}}
+set atom 1 diameter 8e-6 density {DENSITY[1]}
+set atom 2 diameter 3e-6 density {DENSITY[2]}
+fix temp all sinter/temperature start 293.15 hold 1
 fix integr all nve/sphere
 fix press all sinter/press start 1e6 hold 1e-6 rate_max 1e6 pressure_scale 1e6
 fix_modify press rho_max 0
