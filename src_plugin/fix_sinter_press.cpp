@@ -4,6 +4,7 @@
 
 #include "fix_sinter_press.h"
 #include "fix_sinter_temperature.h"
+#include "input_bounds.h"
 #include "program_args.h"
 #include "atom.h"
 #include "comm.h"
@@ -34,7 +35,7 @@ const double INTEGRAL_BAND = 0.05;   // integral action only within 5 % of gain 
 }
 
 FixSinterPress::FixSinterPress(LAMMPS *lmp, int narg, char **arg) :
-  Fix(lmp, narg, arg), program_("pressure", "Pa", false), rate_max_(0.0), gain_(0.1), pscale_(0.0), integral_time_(0.0), integral_(0.0), lateral_(LATERAL_OPEN), pair_(NULL),
+  Fix(lmp, narg, arg), program_("pressure", "Pa", false, SinterLaw::MAX_PRESSURE_PA), rate_max_(0.0), gain_(0.1), pscale_(0.0), integral_time_(0.0), integral_(0.0), lateral_(LATERAL_OPEN), pair_(NULL),
   p_target_(0.0), p_measured_(0.0), strain_rate_(0.0), id_temp_(NULL), id_press_(NULL), pressure_(NULL),
   id_clock_(NULL), clock_fix_(NULL)
 {

@@ -3,6 +3,7 @@
 ------------------------------------------------------------------------- */
 
 #include "fix_sinter_temperature.h"
+#include "input_bounds.h"
 #include "program_args.h"
 #include "atom.h"
 #include "comm.h"
@@ -27,7 +28,7 @@ const char *FIXNAME = "fix sinter/temperature";
 }
 
 FixSinterTemperature::FixSinterTemperature(LAMMPS *lmp, int narg, char **arg) :
-  Fix(lmp, narg, arg), program_("temperature", "K", true), stage_(1), mass_scale_(0.0), T_(0.0), Tref_(293.15),
+  Fix(lmp, narg, arg), program_("temperature", "K", true, SinterLaw::MAX_TEMPERATURE_K), stage_(1), mass_scale_(0.0), T_(0.0), Tref_(293.15),
   expand_(false), fix_rref_(NULL), rref_name_(NULL)
 {
   scalar_flag = 1;
@@ -79,7 +80,12 @@ FixSinterTemperature::FixSinterTemperature(LAMMPS *lmp, int narg, char **arg) :
       iarg += ntypes + 1;
     } else if (strcmp(kw, "reference") == 0 && iarg + 1 < narg) {
       Tref_ = LIGGGHTS_SINTER::parse_number(error, FIXNAME, arg[iarg + 1], "reference");
-      if (!(Tref_ > 0.0)) error->all(FLERR, "fix sinter/temperature: reference temperature must be > 0 K");
+      if (!(Tref_ > 0.0 && Tref_ <= SinterLaw::MAX_TEMPERATURE_K)) {
+        char msg[200];
+        snprintf(msg, sizeof(msg), "fix sinter/temperature: reference temperature must be > 0 K and <= %g K, got %g K",
+                 SinterLaw::MAX_TEMPERATURE_K, Tref_);
+        error->all(FLERR, msg);
+      }
       iarg += 2;
     } else {
       char msg[300];

@@ -66,6 +66,7 @@ public:
 
   // read by the sinter contact model
   double temperature() const { return T_; }
+  int stage() const { return stage_; }          // stage of the step in progress (messages)
   bool cooling() const { return program_.slope(process_time()) < 0.0; }
   // process seconds per simulated second now: the factor of the diffusion mobility
   double time_scale() const { return map_.scale(clock_.t); }

@@ -26,9 +26,12 @@ NORMAL_MODEL(SINTER,sinter,6)
 #include "atom.h"
 #include "error.h"
 #include "fix_sinter_temperature.h"
+#include "contact_safety.h"
 #include "sinter_contact.h"
 #include "sinter_params.h"
+#include "comm.h"
 #include <cmath>
+#include <cstdio>
 
 namespace LIGGGHTS {
 namespace ContactModels {
@@ -107,7 +110,8 @@ public:
       double *h = &sidata.contact_history[hist_off];
       const PairConstants &p = table.pair(it, jt);
       if (sidata.computeflag && sidata.shearupdate)
-        advance_contact(h, pair_code(it, jt), p, table.rates(it, jt), fixT->cooling(), g, update->dt);
+        advance_contact(h, pair_code(it, jt), p, table.rates(it, jt), fixT->cooling(), g, update->dt,
+                        static_cast<double>(update->ntimestep));
       Fel = contact_force(h, p, g, kn);
       if (h[HIST_NECK] > contact_a) contact_a = h[HIST_NECK];
       damped = contact_is_damped(h);
@@ -117,6 +121,9 @@ public:
     const double St = tangential_stiffness(Geff[it][jt], contact_a);
     const double gamman = damped ? damping_coefficient(betaeff[it][jt], contact_stiffness(g.E, contact_a), sidata.meff) : 0.0;
     const double Fn = Fel - gamman * sidata.vn;
+    if (!contact_is_safe(Fn, kn, sidata.meff, update->dt))
+      unsafe_contact(sidata.i, sidata.j, sidata.is_wall, it, jt, Fn, kn, sidata.meff, g.u,
+                     sidata.is_wall || !sidata.contact_history ? NULL : &sidata.contact_history[hist_off]);
 
     sidata.Fn = Fn;
     sidata.kn = kn;
@@ -151,15 +158,18 @@ public:
     g.E = Yeff[it][jt];
     const PairConstants &p = table.pair(it, jt);
     if (scdata.computeflag && scdata.shearupdate)
-      advance_contact(h, pair_code(it, jt), p, table.rates(it, jt), fixT->cooling(), g, update->dt);
+      advance_contact(h, pair_code(it, jt), p, table.rates(it, jt), fixT->cooling(), g, update->dt,
+                      static_cast<double>(update->ntimestep));
     double kn;
     const double Fel = contact_force(h, p, g, kn);
 
     const double mi = atom->rmass ? atom->rmass[i] : atom->mass[it];
     const double mj = atom->rmass ? atom->rmass[j] : atom->mass[jt];
+    const double meff = mi * mj / (mi + mj);
     const double gamman = contact_is_damped(h) ?
-        damping_coefficient(betaeff[it][jt], contact_stiffness(g.E, h[HIST_NECK]), mi * mj / (mi + mj)) : 0.0;
+        damping_coefficient(betaeff[it][jt], contact_stiffness(g.E, h[HIST_NECK]), meff) : 0.0;
     const double Fn = Fel - gamman * vn;
+    if (!contact_is_safe(Fn, kn, meff, update->dt)) unsafe_contact(i, j, false, it, jt, Fn, kn, meff, g.u, h);
     for (int d = 0; d < 3; ++d) {
       i_forces.delta_F[d] += Fn * en[d];
       j_forces.delta_F[d] -= Fn * en[d];
@@ -168,6 +178,34 @@ public:
   }
 
 private:
+  // A non-finite force or a time step beyond the contact's stability limit (A41), seen on this rank:
+  // one ERROR line naming the contact, then the whole run stops (MPI_Abort ends every rank).
+  __attribute__((noinline, cold)) void unsafe_contact(int i, int j, bool is_wall, int it, int jt, double Fn, double kn,
+                                                       double meff, double u, const double *h)
+  {
+    using namespace SinterLaw;
+    static const char *const STATE_NAMES[N_STATES] = {"compaction", "sintering", "bond"};
+    const int state = h ? contact_state(h) : COMPACTION;
+    char who[160], what[300];
+    if (is_wall)
+      snprintf(who, sizeof(who), "particle %d (type %d) and wall type %d", atom->tag[i], it, jt);
+    else
+      snprintf(who, sizeof(who), "particles %d (type %d) and %d (type %d)", atom->tag[i], it, atom->tag[j], jt);
+    if (!std::isfinite(Fn))
+      snprintf(what, sizeof(what), "the normal force is %g N (overlap u = %g m, neck a = %g m, viscous overlap u_v = %g m)",
+               Fn, u, h ? h[HIST_NECK] : 0.0, h ? h[HIST_VISCOUS_OVERLAP] : 0.0);
+    else
+      snprintf(what, sizeof(what), "the time step %g s exceeds its stability limit %g s (k_n = %g N/m, m_eff = %g kg, "
+               "A41): reduce the timestep or raise mass_scale", update->dt, critical_time_step(kn, meff), kn, meff);
+    char msg[700];
+    snprintf(msg, sizeof(msg), "ERROR: pair gran model sinter: contact of %s, state %s, at step " BIGINT_FORMAT
+             ", stage %d: %s\n", who, state >= 0 && state < N_STATES ? STATE_NAMES[state] : "unknown",
+             update->ntimestep, fixT->stage(), what);
+    if (screen) { fputs(msg, screen); fflush(screen); }
+    if (logfile) { fputs(msg, logfile); fflush(logfile); }
+    MPI_Abort(world, 1);
+  }
+
   double **Yeff, **Geff, **betaeff;
   bool tangential_damping;
   int hist_off;                           // offset of the first sinter slot (HIST_STATE)

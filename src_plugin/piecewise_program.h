@@ -27,9 +27,10 @@ namespace SinterLaw {
 
 class PiecewiseLinearProgram {
 public:
-  // quantity/unit name the values in messages; values must be > 0 (strictly_positive) or >= 0
-  PiecewiseLinearProgram(const char *quantity, const char *unit, bool strictly_positive)
-    : quantity_(quantity), unit_(unit), strictly_positive_(strictly_positive) {}
+  // quantity/unit name the values in messages; values must be > 0 (strictly_positive) or >= 0,
+  // and <= max_value (input_bounds.h)
+  PiecewiseLinearProgram(const char *quantity, const char *unit, bool strictly_positive, double max_value)
+    : quantity_(quantity), unit_(unit), strictly_positive_(strictly_positive), max_value_(max_value) {}
 
   std::string start(double x0)
   {
@@ -121,6 +122,8 @@ private:
     const bool ok = std::isfinite(v) && (strictly_positive_ ? v > 0.0 : v >= 0.0);
     if (!ok) return say2(what, (quantity_ + (strictly_positive_ ? " must be > 0 " : " must be >= 0 ") + unit_ +
                                ", got %g " + unit_).c_str(), v);
+    if (v > max_value_)
+      return say2(what, (quantity_ + " must be <= " + say("%g", max_value_) + " " + unit_ + ", got %g " + unit_).c_str(), v);
     return "";
   }
 
@@ -137,6 +140,7 @@ private:
 
   std::string quantity_, unit_;
   bool strictly_positive_;
+  double max_value_;
   std::vector<double> times_, values_;
 };
 

@@ -114,11 +114,26 @@ inline void sinter_or_bond(double *h, const PairConstants &p, const PairRates &r
   }
 }
 
-// One step of the contact's life. cooling: the temperature program is in a cooling segment
-// (A13); pair: type pair code.
-inline void advance_contact(double *h, int pair, const PairConstants &p, const PairRates &r, bool cooling,
-                            const ContactGeometry &g, double dt)
+// A sintering or bonded contact whose last update was before the previous step was beyond the
+// bond range in between (LIGGGHTS keeps its history until the next neighbour rebuild): it starts
+// again as a new contact, so a separated neck cannot revive (A40).
+inline bool separated_since_last_step(const double *h, double step)
 {
+  return contact_state(h) != COMPACTION && h[HIST_LAST_STEP] < step - 1.0;
+}
+
+inline void reset_contact(double *h)
+{
+  for (int k = 0; k < N_HISTORY; ++k) h[k] = 0.0;
+}
+
+// One step of the contact's life at time step `step`. cooling: the temperature program is in a
+// cooling segment (A13); pair: type pair code.
+inline void advance_contact(double *h, int pair, const PairConstants &p, const PairRates &r, bool cooling,
+                            const ContactGeometry &g, double dt, double step)
+{
+  if (separated_since_last_step(h, step)) reset_contact(h);
+  h[HIST_LAST_STEP] = step;
   if (h[HIST_PAIR] == 0.0) h[HIST_PAIR] = pair;        // a new contact
   switch (contact_state(h)) {
     case COMPACTION:

@@ -9,6 +9,7 @@
 #ifndef LIGGGHTS_SINTER_PAIR_CONSTANTS_H
 #define LIGGGHTS_SINTER_PAIR_CONSTANTS_H
 
+#include "input_bounds.h"
 #include "sinter_law.h"
 #include <cmath>
 #include <cstdio>
@@ -17,7 +18,10 @@
 namespace SinterLaw {
 
 // One entry per constant: property name, meaning, allowed range (lo inclusive unless lo_open,
-// hi inclusive), whether it is an on/off switch (0 or 1).
+// hi inclusive), whether it is an on/off switch (0 or 1). The upper bounds reject only what no
+// material has (docs/inputs.md gives each bound's reason): atomic volumes are 1e-30 - 1e-28 m^3,
+// D0gb <= 1 m^2/s (1e3 leaves room for the D0gb x S scaling of A9), dH_gb <= 1e6 J/mol, grain
+// boundaries are ~1 nm wide, surface energies <= ~3 J/m^2, and no solid sinters above 5000 K.
 struct ConstantSpec {
   const char *name;
   const char *meaning;
@@ -30,13 +34,13 @@ struct ConstantSpec {
 enum Constant { OMEGA, D0GB, DHGB, DELTA, GAMMA_S, PSI, T_ACT, DRIVE, NECK_FLOOR, N_CONSTANTS };
 
 static const ConstantSpec CONSTANTS[N_CONSTANTS] = {
-  {"sinterAtomicVolume",          "mean atomic volume Omega [m^3], Eq. (9)",                0.0, 1e-25, true,  false},
-  {"sinterDiffusionPrefactor",    "pre-exponential factor D0gb [m^2/s], Eq. (10)",          0.0, 1e6,   true,  false},
-  {"sinterActivationEnthalpy",    "activation enthalpy dH_gb [J/mol], Eq. (10)",            0.0, 1e7,   false, false},
-  {"sinterBoundaryWidth",         "grain boundary width delta [m], Eq. (9)",                0.0, 1e-6,  true,  false},
-  {"sinterSurfaceEnergy",         "surface energy gamma_s [J/m^2], Eq. (11)",               0.0, 100.0, false, false},
+  {"sinterAtomicVolume",          "mean atomic volume Omega [m^3], Eq. (9)",                0.0, 1e-27, true,  false},
+  {"sinterDiffusionPrefactor",    "pre-exponential factor D0gb [m^2/s], Eq. (10)",          0.0, 1e3,   true,  false},
+  {"sinterActivationEnthalpy",    "activation enthalpy dH_gb [J/mol], Eq. (10)",            0.0, 2e6,   false, false},
+  {"sinterBoundaryWidth",         "grain boundary width delta [m], Eq. (9)",                0.0, 1e-8,  true,  false},
+  {"sinterSurfaceEnergy",         "surface energy gamma_s [J/m^2], Eq. (11)",               0.0, 10.0,  false, false},
   {"sinterDihedralAngle",         "dihedral angle Psi [deg], Eq. (11), (14)",               0.0, 180.0, true,  false},
-  {"sinterActivationTemperature", "temperature at which the pair starts sintering [K]",     0.0, 1e5,   true,  false},
+  {"sinterActivationTemperature", "temperature at which the pair starts sintering [K]",     0.0, MAX_TEMPERATURE_K, true, false},
   {"sinterDrivingForce",          "1 = Eq. (11) driving force acts, 0 = none (mixed pair)", 0.0, 1.0,   false, true},
   {"sinterNeckFloor",             "smallest neck radius as a fraction of r_min",            0.0, 1.0,   true,  false},
 };

@@ -113,7 +113,7 @@ def write_contacts(path, contacts=CONTACTS):
                    + " ".join(f"c_cpgl[{k}]" for k in range(1, len(cycle.CYCLE_CONTACT_COLUMNS) + 1)) + "\n")
         for a, b, per, state, neck in rows:
             pair = 100 * min(TYPE[a], TYPE[b]) + max(TYPE[a], TYPE[b])
-            out.append(f"{a} {b} {per} 1e-3 0 0 {state} {neck * 1e-6:.6e} 0 {pair} 0 0\n")   # .. uv pair u_prev u_ref
+            out.append(f"{a} {b} {per} 1e-3 0 0 {state} {neck * 1e-6:.6e} 0 {pair} 0 0 {step}\n")   # .. uv pair u_prev u_ref step
     path.write_text("".join(out))
 
 

@@ -10,7 +10,7 @@ namespace {
 void test_segments()
 {
   // 293.15 K, hold 60 s, ramp to 1673.15 K at 2 K/s (690 s), hold 100 s, ramp to 293.15 K in 1380 s
-  PiecewiseLinearProgram p("temperature", "K", true);
+  PiecewiseLinearProgram p("temperature", "K", true, 5000.0);
   CHECK(p.start(293.15).empty());
   CHECK(p.hold(60.0).empty());
   CHECK(p.ramp_rate(1673.15, 2.0).empty());
@@ -36,23 +36,26 @@ void test_segments()
 
 void test_breakpoints_and_errors()
 {
-  PiecewiseLinearProgram p("pressure", "Pa", false);
+  PiecewiseLinearProgram p("pressure", "Pa", false, 1e10);
   CHECK(p.add_point(0.0, 0.0).empty());
   CHECK(p.add_point(10.0, 3e7).empty());
   CHECK(p.add_point(20.0, 3e7).empty());
   CHECK_CLOSE(p.value(2.5), 7.5e6, 1e-14);
   CHECK(!p.add_point(20.0, 1.0).empty());                 // time must increase
   CHECK_CONTAINS(p.add_point(15.0, 1.0), "time must increase");
+  CHECK_CONTAINS(p.add_point(30.0, 2e10), "pressure must be <= 1e+10 Pa, got 2e+10 Pa");   // the upper bound
+  CHECK(p.add_point(30.0, 1e10).empty());                                                 // inclusive
 
-  PiecewiseLinearProgram q("temperature", "K", true);
+  PiecewiseLinearProgram q("temperature", "K", true, 5000.0);
   CHECK_CONTAINS(q.hold(10.0), "must begin with 'start VALUE'");
   CHECK_CONTAINS(q.start(-5.0), "temperature must be > 0 K");
+  CHECK_CONTAINS(q.start(5273.15), "temperature must be <= 5000 K, got 5273.15 K");
   CHECK(q.start(300.0).empty());
   CHECK_CONTAINS(q.finish(), "empty temperature program");
   CHECK_CONTAINS(q.ramp_rate(400.0, 0.0), "rate must be > 0");
   CHECK_CONTAINS(q.ramp_rate(300.0, 1.0), "already at 300");
   CHECK_CONTAINS(q.hold(-1.0), "not > 0");
-  PiecewiseLinearProgram r("temperature", "K", true);
+  PiecewiseLinearProgram r("temperature", "K", true, 5000.0);
   CHECK_CONTAINS(r.add_point(1.0, 300.0), "first breakpoint must be at time 0");
 }
 

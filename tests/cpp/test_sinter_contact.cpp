@@ -28,6 +28,9 @@ ContactGeometry geometry(double u)
 
 std::vector<double> fresh() { return std::vector<double>(N_HISTORY, 0.0); }
 
+// the time step of each advance_contact call: consecutive, as in a run
+double next_step() { static double step = 0.0; return step += 1.0; }
+
 void test_compaction()
 {
   const PairConstants p = nial();
@@ -35,7 +38,7 @@ void test_compaction()
   CHECK(!cold.sintering);
   std::vector<double> h = fresh();
   const ContactGeometry g = geometry(4e-9);
-  advance_contact(&h[0], 101, p, cold, false, g, 1e-6);
+  advance_contact(&h[0], 101, p, cold, false, g, 1e-6, next_step());
   CHECK(contact_state(&h[0]) == COMPACTION);
   CHECK(h[HIST_PAIR] == 101.0);
   CHECK_CLOSE(h[HIST_NECK], std::sqrt(0.5 * 2e-6 * 4e-9), 1e-14);            // Eq. (12), for the dumps
@@ -46,7 +49,7 @@ void test_compaction()
   CHECK(contact_is_damped(&h[0]));
   CHECK_CLOSE(contact_elastic_energy(&h[0], g), 0.4 * F * 4e-9, 1e-12);      // 2/5 F u for Hertz
   // cooling never turns a compaction contact into a bond (A13)
-  advance_contact(&h[0], 101, p, pair_rates(p, 900.0, true, 1.0), true, g, 1e-6);
+  advance_contact(&h[0], 101, p, pair_rates(p, 900.0, true, 1.0), true, g, 1e-6, next_step());
   CHECK(contact_state(&h[0]) == COMPACTION);
 }
 
@@ -67,7 +70,7 @@ void test_start_and_sinter()
   h = fresh();
   g = geometry(4e-9);
   const double dt = 1e-6;
-  advance_contact(&h[0], 101, p, hot, false, g, dt);
+  advance_contact(&h[0], 101, p, hot, false, g, dt, next_step());
   CHECK(contact_state(&h[0]) == SINTERING);
   const double a0 = std::sqrt(0.5 * 2e-6 * 4e-9);
   CHECK_CLOSE(h[HIST_NECK], a0, 1e-14);                                         // du = 0 on that step
@@ -84,11 +87,11 @@ void test_start_and_sinter()
 
   // the neck follows the overlap, Eq. (13), and pauses (fixed) when T falls below T_act without cooling
   g.u = 5e-9;
-  advance_contact(&h[0], 101, p, hot, false, g, dt);
+  advance_contact(&h[0], 101, p, hot, false, g, dt, next_step());
   CHECK_CLOSE(h[HIST_NECK] * h[HIST_NECK], a0 * a0 + 2 * 2e-6 * 1e-9, 1e-12);
   const double a1 = h[HIST_NECK], uv1 = h[HIST_VISCOUS_OVERLAP];
   g.u = 6e-9;
-  advance_contact(&h[0], 101, p, pair_rates(p, 900.0, false, 1000.0), false, g, dt);
+  advance_contact(&h[0], 101, p, pair_rates(p, 900.0, false, 1000.0), false, g, dt, next_step());
   CHECK(contact_state(&h[0]) == SINTERING && h[HIST_NECK] == a1 && h[HIST_VISCOUS_OVERLAP] == uv1);
   CHECK(h[HIST_OVERLAP_PREV] == 6e-9);
 }
@@ -97,8 +100,9 @@ void test_start_and_sinter()
 void check_switch(std::vector<double> h, const PairConstants &p, const PairRates &r, bool cooling, ContactGeometry g)
 {
   double kn;
+  h[HIST_LAST_STEP] = next_step();          // updated on the step before (not a separated contact)
   std::vector<double> before = h;
-  advance_contact(&h[0], 101, p, r, cooling, g, 1e-6);
+  advance_contact(&h[0], 101, p, r, cooling, g, 1e-6, next_step());
   CHECK(contact_state(&h[0]) == BOND);
   // force the sintering state would have had with the same updated neck and viscous overlap
   before[HIST_NECK] = h[HIST_NECK];
@@ -111,7 +115,9 @@ void check_switch(std::vector<double> h, const PairConstants &p, const PairRates
   // afterwards nothing evolves, and the force is linear about u_ref
   const std::vector<double> bonded = h;
   g.u += 1e-9;
-  advance_contact(&h[0], 101, p, r, cooling, g, 1e-6);
+  advance_contact(&h[0], 101, p, r, cooling, g, 1e-6, next_step());
+  CHECK(h[HIST_LAST_STEP] == bonded[HIST_LAST_STEP] + 1.0);
+  h[HIST_LAST_STEP] = bonded[HIST_LAST_STEP];
   CHECK(h == bonded);
   CHECK_NEAR(contact_force(&h[0], p, g, kn), F_sinter + 2 * g.E * h[HIST_NECK] * 1e-9, 1e-9, 1e-18);
   CHECK_CLOSE(contact_elastic_energy(&h[0], g), 0.5 * kn * std::pow(g.u - h[HIST_BOND_REST_OVERLAP], 2), 1e-12);
@@ -133,6 +139,38 @@ void test_bond_transitions()
   check_switch(h, p, pair_rates(p, 1500.0, true, 1000.0), true, geometry(4e-9));
 }
 
+// a sintered contact not updated on the step before was beyond the bond range: it starts again as a
+// new contact (A40); updated on every step it keeps its neck
+void test_separated_contact_starts_new()
+{
+  const PairConstants p = nial();
+  const PairRates hot = pair_rates(p, 1673.15, false, 1000.0), cold = pair_rates(p, 900.0, false, 1.0);
+  std::vector<double> h = fresh();
+  h[HIST_STATE] = BOND;
+  h[HIST_NECK] = 1e-6;
+  h[HIST_BOND_REST_OVERLAP] = 3e-9;
+  h[HIST_PAIR] = 101;
+  h[HIST_LAST_STEP] = 41;
+  const ContactGeometry g = geometry(4e-9);
+  advance_contact(&h[0], 101, p, cold, false, g, 1e-6, 42);          // the next step: kept
+  CHECK(contact_state(&h[0]) == BOND && h[HIST_NECK] == 1e-6 && h[HIST_LAST_STEP] == 42);
+  advance_contact(&h[0], 101, p, cold, false, g, 1e-6, 44);          // step 43 missed: new contact
+  CHECK(contact_state(&h[0]) == COMPACTION);
+  CHECK_CLOSE(h[HIST_NECK], std::sqrt(0.5 * 2e-6 * 4e-9), 1e-14);     // Eq. (12) of the present overlap
+  CHECK(h[HIST_BOND_REST_OVERLAP] == 0.0 && h[HIST_PAIR] == 101 && h[HIST_LAST_STEP] == 44);
+  // hot: a separated sintering contact starts sintering again from Eq. (12), not from its old neck
+  h[HIST_STATE] = SINTERING;
+  h[HIST_NECK] = 1e-6;
+  h[HIST_VISCOUS_OVERLAP] = 2e-9;
+  advance_contact(&h[0], 101, p, hot, false, g, 1e-6, 50);
+  CHECK(contact_state(&h[0]) == SINTERING);
+  CHECK_CLOSE(h[HIST_NECK], std::sqrt(0.5 * 2e-6 * 4e-9), 1e-14);
+  // a compaction contact has nothing to revive: its step is only recorded
+  h = fresh();
+  advance_contact(&h[0], 101, p, cold, false, g, 1e-6, 60);
+  CHECK(contact_state(&h[0]) == COMPACTION && h[HIST_LAST_STEP] == 60);
+}
+
 }  // namespace
 
 int main()
@@ -140,5 +178,6 @@ int main()
   test_compaction();
   test_start_and_sinter();
   test_bond_transitions();
+  test_separated_contact_starts_new();
   return check::report("test_sinter_contact");
 }
