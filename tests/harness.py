@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import subprocess
 from dataclasses import dataclass, field
 from pathlib import Path
+
+import numpy as np
 
 import liggghts_sinter
 from liggghts_sinter import materials as material_tables
@@ -86,7 +89,38 @@ def run_liggghts(script: str, folder: Path, nprocs: int = 1, variables: dict | N
     if failed:
         raise LiggghtsFailed(f"liggghts failed (exit {proc.returncode}) in {folder}; last lines:\n{run.tail()}")
     run.thermo = liggghts_sinter.read_log(run.log_path)
+    check_sound(run)
     return run
+
+
+ATOM_EVENTS = re.compile(r"^(?:Loop time of \S+ on \d+ procs for \d+ steps with (?P<loop>\d+) atoms"
+                         r"|Deleted (?P<deleted>\d+) atoms|(?:Created |  )(?P<added>\d+) atoms$)", re.M)
+
+
+def check_finite_thermo(blocks: list, where) -> None:
+    """no NaN or inf in any thermo block of a log"""
+    for k, block in enumerate(blocks):
+        values = block.select_dtypes("number").to_numpy(dtype=float)
+        if not np.isfinite(values).all():
+            bad = block.columns[~np.isfinite(values).all(axis=0)].tolist()
+            raise LiggghtsFailed(f"non-finite thermo values in run {k + 1} ({', '.join(bad)}) in {where}")
+
+
+def check_sound(run: Run) -> None:
+    """Every successful run: no NaN or inf in its thermo output, and no particle lost (the atom
+    count of the `Loop time` lines never falls; LIGGGHTS ignores lost atoms by default)."""
+    check_finite_thermo(run.thermo, run.folder)
+    # in output order: atoms read or created add, deleted subtract; a run ends with at least as many
+    expected = 0
+    for m in ATOM_EVENTS.finditer(run.stdout):
+        if m["loop"]:
+            if int(m["loop"]) < expected:
+                raise LiggghtsFailed(f"particles lost in {run.folder}: {expected} -> {m['loop']} atoms")
+            expected = int(m["loop"])
+        elif m["deleted"]:
+            expected -= int(m["deleted"])
+        else:
+            expected += int(m["added"])
 
 
 # --- common input snippets --------------------------------------------------------------------

@@ -39,11 +39,15 @@ def _doc_rows(section: str) -> list[list[str]]:
 # every case of the LIGGGHTS runs is listed in docs/inputs.md, and every listed case exists
 # (the per-pair constants and the CLI/material cases are their own tables below)
 def test_docs_list_every_case():
-    listed = {c for row in _doc_rows("## Checked inputs") for c in re.findall(r"`([\w-]+)`", row[-1])}
-    cases = {c.id for c in CASES if not c.id.startswith(("asymmetric-", "above-bound-"))}
-    assert listed >= cases, f"cases missing in docs/inputs.md: {sorted(cases - listed)}"
+    listed = {c for row in _doc_rows("## Checked inputs") for c in re.findall(r"`([\w*-]+)`", row[-1])}
+    patterns = {c[:-1] for c in listed if c.endswith("*")}          # `above-bound-*`: a family of cases
+    listed -= {p + "*" for p in patterns}
+    cases = {c.id for c in CASES}
+    unlisted = {c for c in cases - listed if not c.startswith(tuple(patterns))}
+    assert not unlisted, f"cases missing in docs/inputs.md: {sorted(unlisted)}"
     known = cases | set(_other_test_ids())
     assert listed <= known, f"docs/inputs.md names cases no test has: {sorted(listed - known)}"
+    assert all(any(k.startswith(p) for k in known) for p in patterns), patterns
 
 
 def _other_test_ids() -> list[str]:

@@ -15,7 +15,7 @@ import pandas as pd
 import pytest
 
 import liggghts_sinter
-from harness import MATERIALS, REPO, liggghts_binary, material_include, material_table, mpi_env
+from harness import MATERIALS, REPO, check_finite_thermo, liggghts_binary, material_include, material_table, mpi_env
 
 CYCLE = REPO / "examples" / "hot_press" / "in.cycle"
 # reduced process: 1100 degC for 5 min, default heating/cooling 20 degC/min, 30 MPa
@@ -37,6 +37,8 @@ def run_cycle(specimen: Path, out: Path, timeout: float = 1200, **variables) -> 
                           timeout=timeout)
     errors = [line for line in proc.stdout.splitlines() if line.startswith("ERROR")]
     assert proc.returncode == 0 and not errors, (errors, proc.stdout[-3000:])
+    # no NaN in the thermo output; a lost particle is an ERROR line (in.cycle: thermo_modify lost error)
+    check_finite_thermo(liggghts_sinter.read_log(out / "log.lammps"), out)
     return proc.stdout
 
 

@@ -17,7 +17,8 @@ import pandas as pd
 import pytest
 from scipy import integrate
 
-from harness import MATERIALS, REPO, liggghts_binary, material_include, material_table, materials, mpi_env, \
+import liggghts_sinter
+from harness import MATERIALS, REPO, check_finite_thermo, liggghts_binary, material_include, material_table, materials, mpi_env, \
     preamble, run_liggghts
 from liggghts_sinter import specimen as sp
 from liggghts_sinter.readers import read_data_box
@@ -294,6 +295,8 @@ def run_reduced_cycle(specimen, out, nprocs: int) -> str:
                           timeout=2400)
     errors = [line for line in proc.stdout.splitlines() if line.startswith("ERROR")]
     assert proc.returncode == 0 and not errors, (nprocs, errors, proc.stdout[-2000:])
+    # no NaN in the thermo output; a lost particle is an ERROR line (in.cycle: thermo_modify lost error)
+    check_finite_thermo(liggghts_sinter.read_log(out / "log.lammps"), out)
     return proc.stdout
 
 
