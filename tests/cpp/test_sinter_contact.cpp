@@ -1,9 +1,11 @@
 // sinter_contact.h: the contact's life (states, transitions) on a history array, with hand
 // calculations of what each state and transition must give.
 #include "check.h"
+#include "contact_safety.h"
 #include "sinter_contact.h"
 
 #include <cmath>
+#include <limits>
 #include <vector>
 
 using namespace SinterLaw;
@@ -171,6 +173,21 @@ void test_separated_contact_starts_new()
   CHECK(contact_state(&h[0]) == COMPACTION && h[HIST_LAST_STEP] == 60);
 }
 
+// A41: stable while dt <= sqrt(m_eff / k_n) (omega dt <= 1), and the force must be finite
+void test_contact_safety()
+{
+  const double k = 4e4, m = 1e-13, tc = std::sqrt(m / k);        // 1.58e-9 s
+  CHECK_CLOSE(critical_time_step(k, m), tc, 1e-15);
+  CHECK(contact_is_safe(1e-3, k, m, 0.99 * tc));
+  CHECK(!contact_is_safe(1e-3, k, m, 1.01 * tc));
+  CHECK(contact_is_safe(1e-3, 0.0, m, 1.0));                      // no stiffness (separated): no limit
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  CHECK(!contact_is_safe(nan, k, m, 0.5 * tc));
+  CHECK(!contact_is_safe(inf, k, m, 0.5 * tc));
+  CHECK(!contact_is_safe(-inf, k, m, 0.5 * tc));
+  CHECK(!contact_is_safe(1e-3, nan, m, 0.5 * tc));
+}
+
 }  // namespace
 
 int main()
@@ -179,5 +196,6 @@ int main()
   test_start_and_sinter();
   test_bond_transitions();
   test_separated_contact_starts_new();
+  test_contact_safety();
   return check::report("test_sinter_contact");
 }
