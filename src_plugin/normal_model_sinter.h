@@ -29,7 +29,6 @@ NORMAL_MODEL(SINTER,sinter,6)
 #include "contact_safety.h"
 #include "sinter_contact.h"
 #include "sinter_params.h"
-#include "comm.h"
 #include <cmath>
 #include <cstdio>
 
@@ -184,7 +183,6 @@ private:
                                                        double meff, double u, const double *h)
   {
     using namespace SinterLaw;
-    static const char *const STATE_NAMES[N_STATES] = {"compaction", "sintering", "bond"};
     const int state = h ? contact_state(h) : COMPACTION;
     char who[160], what[300];
     if (is_wall)
@@ -199,7 +197,7 @@ private:
                "A41): reduce the timestep or raise mass_scale", update->dt, critical_time_step(kn, meff), kn, meff);
     char msg[700];
     snprintf(msg, sizeof(msg), "ERROR: pair gran model sinter: contact of %s, state %s, at step " BIGINT_FORMAT
-             ", stage %d: %s\n", who, state >= 0 && state < N_STATES ? STATE_NAMES[state] : "unknown",
+             ", stage %d: %s\n", who, state >= 0 && state < N_STATES ? STATE_LABELS[state] : "unknown",
              update->ntimestep, fixT->stage(), what);
     if (screen) { fputs(msg, screen); fflush(screen); }
     if (logfile) { fputs(msg, logfile); fflush(logfile); }
