@@ -17,12 +17,15 @@ PERIOD = 0.02               # [s] of the wiggle
 DT = 1e-5
 BOND_STEPS = 300            # hot 0.001 s, cooling 0.001 s: the contact is bonded (A13), then cold
 WIGGLE_STEPS = 1500
+# the columns read here: ids .. u_ref (the slots before it do not change with the step slot, so the
+# same test runs on a build without it, where it fails: the bond revives)
+COLUMNS = CONTACT_COLUMNS[:CONTACT_COLUMNS.index("u_ref") + 1]
 
 
 def script() -> str:
     d = 2 * R - U0
     density = material_table().type("NiAl").values["density"] * 1e10      # mass scaling (A9)
-    cols = " ".join(f"c_cpgl[{k}]" for k in range(1, len(CONTACT_COLUMNS) + 1))
+    cols = " ".join(f"c_cpgl[{k}]" for k in range(1, len(COLUMNS) + 1))
     # skin 1 um: the pair stays in the neighbour list at 4.3 um; no rebuild in the second run
     return header(skin=1e-6) + materials() + f"""pair_style gran model sinter tangential history
 pair_coeff * *
@@ -35,7 +38,7 @@ timestep {DT}
 compute cpgl all pair/gran/local id history
 thermo 100
 dump dl all local 10 contacts.dump {cols}
-dump_modify dl format "{' '.join(['%.16g'] * len(CONTACT_COLUMNS))}"
+dump_modify dl format "{' '.join(['%.16g'] * len(COLUMNS))}"
 run {BOND_STEPS}
 neigh_modify every 100000 delay 100000 check no
 fix mv g2 move wiggle 0 0 {AMPLITUDE} {PERIOD}
@@ -47,7 +50,7 @@ def test_separated_bond_comes_back_as_a_new_contact(tmp_path):
     run = run_liggghts(script(), tmp_path)
     log = run.log_path.read_text()
     assert log.count("Neighbor list builds = 0") == 2, "a neighbour rebuild would drop the history anyway"
-    frames = {step: df for step, _, df in read_dump_local(tmp_path / "contacts.dump", columns=CONTACT_COLUMNS)}
+    frames = {step: df for step, _, df in read_dump_local(tmp_path / "contacts.dump", columns=COLUMNS)}
     before = frames[BOND_STEPS]
     assert before.state.tolist() == [STATE_CODES["BOND"]], "the pair did not bond before the pull"
     # by the prescribed motion: centre distance d(t) = 2R - U0 + A sin(2 pi t / T) from the pull's start
