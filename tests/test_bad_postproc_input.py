@@ -77,3 +77,30 @@ def test_bad_run_files(tmp_path, capsys, defect, command):
         messages = [str(w.message) for w in caught]
         assert any("truncated" in m or "incomplete" in m for m in messages), messages
         assert all(str(run) in m for m in messages if "truncated" in m or "incomplete" in m), messages
+
+
+SIZES = "id,type,diameter_um\n" + "".join(f"{i},{1 + i % 2},{2.0 + 0.1 * i}\n" for i in range(1, 21))
+
+
+@pytest.mark.parametrize("text,words", [
+    (SIZES[:-3], ["line 21", "cut off"]),                              # cut inside the last row
+    (SIZES.replace("5,2,2.5\n", "5,2\n"), ["line 6", "a diameter_um > 0"]),  # a short row
+    ("ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n1\n", ["missing column(s) type, diameter_um"]),  # a dump
+], ids=["cut-off", "short-row", "a-dump"])
+def test_bad_sizes_csv(tmp_path, capsys, text, words):
+    path = tmp_path / "sizes.csv"
+    path.write_text(text)
+    assert cli(["sizes", str(path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"ERROR: {path}"), err
+    for w in words:
+        assert w in err[0], (w, err[0])
+
+
+def test_pair_given_a_cycle_run(tmp_path, capsys):
+    """`pair` reads a two-particle run; the files of a cycle run are refused, naming the file."""
+    run = write_cycle_run(tmp_path / "run")
+    (run / "log.liggghts").write_text((run / "log.lammps").read_text())
+    assert cli(["pair", str(run), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"ERROR: {run}"), err          # names the run's file

@@ -27,4 +27,13 @@ def read_sizes_csv(path) -> pd.DataFrame:
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
         raise ReadError(path, None, f"cannot read sizes CSV: {exc}") from None
     require_columns(sizes, SIZES_COLUMNS[1:], path)
+    values = sizes[SIZES_COLUMNS[1:]].apply(pd.to_numeric, errors="coerce")
+    bad = ~(np.isfinite(values).all(axis=1) & (values["diameter_um"] > 0))
+    if bad.any():                   # a short or non-numeric row (a cut-off or mixed-up file)
+        raise ReadError(path, int(np.flatnonzero(bad.to_numpy())[0]) + 2,
+                        "expected a type and a diameter_um > 0 in every row")
+    with open(path, "rb") as f:     # written whole, the file ends with a newline
+        f.seek(-1, 2)
+        if f.read(1) != b"\n":
+            raise ReadError(path, len(sizes) + 1, "the last row has no end of line: the file is cut off")
     return sizes
