@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field
-from pathlib import Path
 
 from harness import REPO, header, material_table, preamble
 from liggghts_sinter import materials as material_tables
