@@ -305,11 +305,56 @@ def _watch(args) -> int:
     return watch(args.log, args.pid, args.interval, args.poll, args.wait)
 
 
+# --- the closed loop with measured data ---------------------------------------------------------
+
+def _names(text: str) -> list[str]:
+    return [x.strip() for x in text.split(",") if x.strip()]
+
+
+def _loop_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("dataset", metavar="DATASET.toml", help="dataset description (e.g. examples/measured/alumina/dataset.toml)")
+    p.add_argument("--out", required=True, help="output folder (report.md, figures, CSVs)")
+    p.add_argument("--fit", type=_names, metavar="CURVES",
+                   help="curves to calibrate on, by heating rate or label, e.g. 5,20 (default: all but the middle rate)")
+    p.add_argument("--validate", type=_names, metavar="CURVES", help="held-out curves (default: the others)")
+    p.add_argument("--params", type=_names, metavar="NAMES",
+                   help="parameters to calibrate (default dH_gb,log10_dD0_ref,green_density; the pair suffix is added)")
+    p.add_argument("--effects", type=_names, default=["all"], metavar="all|NAMES",
+                   help="candidate effects to try (default: all of data/effects.toml that apply)")
+    p.add_argument("--max-effects", type=int, default=2, help="at most this many effects switched on (default 2)")
+    p.add_argument("--max-nfev", type=int, default=200, help="model evaluations per fit (default 200)")
+    p.add_argument("--posterior", type=int, default=0, metavar="STEPS",
+                   help="also sample the final fit's posterior with emcee, STEPS steps (default 0: no)")
+    p.add_argument("--dem-confirm", type=float, default=0.0, metavar="SCALE",
+                   help="confirm the final fit with the DEM model on a reduced specimen of this scale (0: no)")
+
+
+def _loop(args) -> int:
+    from .loop.dataset import load_dataset
+    from .loop.report import write_report
+    from .loop.select import run_loop
+    try:
+        ds = load_dataset(args.dataset)
+        res = run_loop(ds, fit=args.fit, validate=args.validate, params=args.params,
+                       effects="all" if args.effects == ["all"] else args.effects, max_effects=args.max_effects,
+                       max_nfev=args.max_nfev,
+                       posterior={"steps": args.posterior} if args.posterior > 0 else None)
+        extra = []
+        if args.dem_confirm > 0:
+            from .loop.confirm import dem_confirm
+            extra = dem_confirm(res, args.dem_confirm, args.out)
+        path = write_report(res, args.out, extra)
+    except (ValueError, RuntimeError, OSError) as exc:
+        return _fail(exc)
+    print(f"{path}: {', '.join(res.chosen) or 'no effect found'}; " + "; ".join(res.confidence))
+    return 0
+
+
 SUBCOMMANDS = {"generate": (_generate_arguments, _generate), "pair": (_pair_arguments, _pair),
                "sizes": (_sizes_arguments, _sizes), "report": (_report_arguments, _report),
                "fig": (_fig_arguments, _fig), "compare": (_compare_arguments, _compare),
                "vtk": (_vtk_arguments, _vtk), "watch": (_watch_arguments, _watch),
-               "materials": (_materials_arguments, _materials)}
+               "materials": (_materials_arguments, _materials), "loop": (_loop_arguments, _loop)}
 
 
 class _Parser(argparse.ArgumentParser):

@@ -6,9 +6,11 @@ import pandas as pd
 
 from .common import ReadError, require_columns
 
-__all__ = ["read_measured", "DEFAULT_MEASURED_ERR"]
+__all__ = ["read_measured", "read_measured_curve", "DEFAULT_MEASURED_ERR", "MEASURED_COLUMNS"]
 
 DEFAULT_MEASURED_ERR = 0.005     # error bar of a point when the CSV gives none
+#: columns of a measured densification curve: required, then optional (absent pressure = pressureless)
+MEASURED_COLUMNS = {"required": ("temperature_C", "relative_density"), "optional": ("time_s", "pressure_MPa")}
 
 
 def read_measured(path, heating_rate_C_per_min: float | None = None, T_start_C: float | None = None,
@@ -53,3 +55,55 @@ def read_measured(path, heating_rate_C_per_min: float | None = None, T_start_C: 
     return out
 
 
+
+
+def read_measured_curve(path) -> pd.DataFrame:
+    """A measured densification curve, strictly checked: columns ``temperature_C``,
+    ``relative_density`` and, where known, ``time_s`` and ``pressure_MPa`` (absent: NaN time,
+    pressure 0 = pressureless). Unknown columns are ignored.
+
+    Raises :class:`ReadError` naming the file and the 1-based line (the header is line 1) of the
+    first problem: a missing column, a non-numeric or empty value, a relative density outside
+    (0, 1], a time that does not increase, a negative pressure."""
+    try:
+        raw = pd.read_csv(path, dtype=str, keep_default_na=False, skipinitialspace=True)
+    except (OSError, pd.errors.ParserError, UnicodeDecodeError) as exc:
+        raise ReadError(path, None, f"cannot read measured CSV: {exc}") from None
+    except pd.errors.EmptyDataError:
+        raise ReadError(path, 1, "measured CSV is empty (no header)") from None
+    raw.columns = [c.strip() for c in raw.columns]
+    require_columns(raw, MEASURED_COLUMNS["required"], path, line=1)
+    if raw.empty:
+        raise ReadError(path, 2, "measured CSV has a header but no rows")
+    cols = [c for c in (*MEASURED_COLUMNS["required"], *MEASURED_COLUMNS["optional"]) if c in raw]
+    out = {}
+    for c in cols:
+        values = np.empty(len(raw))
+        for i, text in enumerate(raw[c]):
+            try:
+                values[i] = float(text)
+            except ValueError:
+                raise ReadError(path, i + 2, f"{c} is not a number: {text!r}") from None
+            if not np.isfinite(values[i]):
+                raise ReadError(path, i + 2, f"{c} is not a finite number: {text!r}")
+        out[c] = values
+    rho = out["relative_density"]
+    bad = np.flatnonzero((rho <= 0) | (rho > 1))
+    if bad.size:
+        raise ReadError(path, int(bad[0]) + 2, f"relative_density {rho[bad[0]]:g} is outside (0, 1]")
+    if "time_s" in out:
+        step = np.flatnonzero(np.diff(out["time_s"]) <= 0)
+        if step.size:
+            raise ReadError(path, int(step[0]) + 3, f"time_s {out['time_s'][step[0] + 1]:g} does not increase "
+                                                   f"(previous row {out['time_s'][step[0]]:g})")
+    else:
+        out["time_s"] = np.full(len(rho), np.nan)
+    if "pressure_MPa" in out:
+        neg = np.flatnonzero(out["pressure_MPa"] < 0)
+        if neg.size:
+            raise ReadError(path, int(neg[0]) + 2, f"pressure_MPa {out['pressure_MPa'][neg[0]]:g} is negative")
+    else:
+        out["pressure_MPa"] = np.zeros(len(rho))
+    df = pd.DataFrame({c: out[c] for c in ("time_s", "temperature_C", "relative_density", "pressure_MPa")})
+    df.attrs["source"] = str(path)
+    return df

@@ -1,0 +1,166 @@
+"""One markdown report per loop run (``DIR/report.md``) with its figures and CSVs: measured vs
+model before and after, residuals before and after, the candidates, the chosen effect, its
+parameters and their uncertainty, the residual diagnostics and the before/after table."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..plotting.common import pyplot, save_figure
+from .calibrate import SEP, predict
+from .candidates import effect_table
+
+__all__ = ["write_report", "before_after_table"]
+
+
+def before_after_table(points: pd.DataFrame) -> pd.DataFrame:
+    """Per curve and role: RMSE and max |d rho_rel| before (baseline) and after (chosen effects)."""
+    rows = []
+    for (label, role), g in points.groupby(["curve", "role"], sort=False):
+        rows.append({"curve": label, "role": role, "n": len(g),
+                     "rmse_before": float(np.sqrt(np.mean(g.residual_before ** 2))),
+                     "rmse_after": float(np.sqrt(np.mean(g.residual_after ** 2))),
+                     "max_abs_before": float(np.abs(g.residual_before).max()),
+                     "max_abs_after": float(np.abs(g.residual_after).max())})
+    for role, g in points.groupby("role", sort=False):
+        rows.append({"curve": f"all {role}", "role": role, "n": len(g),
+                     "rmse_before": float(np.sqrt(np.mean(g.residual_before ** 2))),
+                     "rmse_after": float(np.sqrt(np.mean(g.residual_after ** 2))),
+                     "max_abs_before": float(np.abs(g.residual_before).max()),
+                     "max_abs_after": float(np.abs(g.residual_after).max())})
+    return pd.DataFrame(rows)
+
+
+def _dense_curves(result) -> pd.DataFrame:
+    """Model curves on a fine temperature grid over each curve's data, before and after."""
+    system = result.dataset.system()
+    out = []
+    for c in result.dataset.curves:
+        if c.label not in result.fit_labels + result.validate_labels:
+            continue
+        t = np.linspace(c.data.time_s.min(), c.data.time_s.max(), 150)
+        for which, fit in (("before", result.baseline), ("after", result.final)):
+            m = predict(c, system, fit.values, fit.effects(), times_s=t)
+            out.append(pd.DataFrame({"curve": c.label, "model": which, "time_s": t,
+                                     "temperature_C": m.temperature_C, "relative_density": m.relative_density}))
+    return pd.concat(out, ignore_index=True)
+
+
+def _plot_curves(points, dense, path):
+    plt = pyplot()
+    labels = list(dict.fromkeys(points.curve))
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for ax, which in zip(axes, ("before", "after")):
+        for i, label in enumerate(labels):
+            p = points[points.curve == label]
+            d = dense[(dense.curve == label) & (dense.model == which)]
+            role = p.role.iloc[0]
+            ax.plot(p.temperature_C, p.measured, "o" if role == "fitted" else "s", ms=3.5, color=colours[i % 10],
+                    mfc="none" if role != "fitted" else colours[i % 10], label=f"{label} measured ({role})")
+            ax.plot(d.temperature_C, d.relative_density, "-", color=colours[i % 10], lw=1.2)
+        ax.set_xlabel("temperature [°C]")
+        ax.set_title("baseline (no effect)" if which == "before" else "after (chosen effects)")
+    axes[0].set_ylabel("relative density")
+    axes[0].legend(fontsize=7)
+    save_figure(fig, path)
+
+
+def _plot_residuals(points, sigma, path):
+    plt = pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8), sharey=True)
+    for ax, col, title in zip(axes, ("residual_before", "residual_after"), ("baseline", "after")):
+        for label, g in points.groupby("curve", sort=False):
+            ax.plot(g.temperature_C, g[col], "o-", ms=3, lw=0.8, label=f"{label} ({g.role.iloc[0]})")
+        ax.axhspan(-sigma, sigma, color="0.85", zorder=0, label=f"±σ = {sigma:g}")
+        ax.axhline(0, color="k", lw=0.6)
+        ax.set_xlabel("temperature [°C]")
+        ax.set_title(f"residual model − measured, {title}")
+    axes[0].set_ylabel("Δρ_rel")
+    axes[0].legend(fontsize=7)
+    save_figure(fig, path)
+
+
+def _md(df: pd.DataFrame, floatfmt: str = ".4g") -> str:
+    cols = list(df.columns)
+    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    for row in df.itertuples(index=False):
+        cells = [format(v, floatfmt) if isinstance(v, (float, np.floating)) else str(v) for v in row]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def _param_rows(fit) -> pd.DataFrame:
+    rows = []
+    for k in fit.result.var_names:
+        se = (fit.stderr_widened or {}).get(k)
+        rows.append({"parameter": k, "value": fit.values[k], "1σ (covariance)": fit.stderr.get(k) or np.nan,
+                     "1σ widened (n/n_eff)": se if se is not None else np.nan,
+                     **({"posterior median ± 1σ": "{:.4g} ± {:.2g}".format(*fit.posterior[k])} if fit.posterior else {})})
+    return pd.DataFrame(rows)
+
+
+def write_report(result, out_dir, extra_sections: list[str] | None = None) -> Path:
+    """Write ``out_dir/report.md`` with its figures and CSVs; returns its path."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    ds, pts = result.dataset, result.points
+    pts.to_csv(out / "points.csv", index=False)
+    dense = _dense_curves(result)
+    dense.to_csv(out / "fig_curves.csv", index=False)
+    _plot_curves(pts, dense, out / "fig_curves.png")
+    pts[["curve", "role", "temperature_C", "residual_before", "residual_after"]].to_csv(out / "fig_residuals.csv",
+                                                                                         index=False)
+    _plot_residuals(pts, result.sigma, out / "fig_residuals.png")
+    table = before_after_table(pts)
+    table.to_csv(out / "before_after.csv", index=False)
+    for i, r in enumerate(result.rounds, 1):
+        r.to_csv(out / f"candidates_round{i}.csv", index=False)
+    effects = effect_table()
+    L = [f"# Loop report: {ds.name}", "",
+         f"Dataset `{ds.path}` ({ds.kind}; {ds.source}). Material table `{ds.material.name}`, types "
+         f"{list(ds.types)}, mean diameter {list(ds.diameters_um)} µm, green density {ds.green_density}. "
+         f"Noise σ = {result.sigma:g} ({'declared' if ds.noise else 'default, none declared'}).", "",
+         f"Fitted: {', '.join(result.fit_labels)}. Held out: {', '.join(result.validate_labels) or 'none'} "
+         f"(and each fitted heating rate in turn, leave-one-rate-out). T_ref = {result.T_ref_K:.0f} K. "
+         f"Forward model: reduced. Run time {result.timing_s.get('loop', 0):.0f} s.", "",
+         "## Result", ""]
+    if result.chosen:
+        L.append(f"**Effect(s) found: {', '.join(result.chosen)}.**")
+    else:
+        L.append("**No effect found**: the baseline calibration is kept.")
+    L += [""] + [f"- round {i}: {c}" for i, c in enumerate(result.confidence, 1)] + [""]
+    for name in result.chosen:
+        e = effects[name]
+        pars = ", ".join(f"{p} = {result.final.values[f'{name}{SEP}{p}']:.4g} {s['unit']}"
+                         for p, s in e.parameters.items())
+        L += [f"- **{name}** ({e.lives}): {e.physics} Source: {e.source}. Fitted: {pars}."]
+    L += ["", "## Before / after", "",
+          "RMSE and max |Δρ_rel| of model − measured per curve, baseline (no effect) and after (chosen effects).", "",
+          _md(table), "", "![measured vs model](fig_curves.png)", "", "![residuals](fig_residuals.png)", "",
+          "## Parameters", "", "Baseline:", "", _md(_param_rows(result.baseline)), "",
+          "After:", "", _md(_param_rows(result.final)), "",
+          f"T_ref_K = {result.T_ref_K:.0f} K (fixed). Uncertainties: lmfit covariance scaled by the reduced "
+          "chi-square; widened by sqrt(n / n_eff) for correlated points (A59).", "",
+          "## Residual: noise or systematic?", ""]
+    for which, d in (("baseline", result.diagnostics_before), ("after", result.diagnostics_after)):
+        L += [f"**{which}** — {d['verdict']}. n = {d['n']} points, counted as n_eff = {d['n_eff']:.1f} independent "
+              f"(lag-1 autocorrelation, A59); chi-square {d['chi2']:.1f} on {d['dof']:.1f} dof (p = {d['p_chi2']:.2g}).", "",
+              _md(d["per_curve"]), ""]
+        if len(d["trends"]):
+            L += ["Trends of the residual (OLS, HAC errors):", "", _md(d["trends"]), ""]
+    L += ["## Candidates", "",
+          "Each candidate refitted with the calibrated parameters; accepted when the held-out RMSE falls to "
+          "≤ 0.8× and BIC by ≥ 6 (A62). n_eff per round: " + ", ".join(f"{n:.1f}" for n in result.n_eff) + ".", ""]
+    for i, r in enumerate(result.rounds, 1):
+        cols = ["model", "k", "rmse_fit", "heldout_rmse", "heldout_ratio", "d_aic", "d_bic", "akaike_weight", "accepted"]
+        L += [f"Round {i}:", "", _md(r[cols]), ""]
+    L += ["Candidate library (data/effects.toml):", "",
+          _md(pd.DataFrame([{"effect": e.name, "lives": e.lives, "physics": e.physics, "source": e.source}
+                            for e in effects.values()])), ""]
+    L += list(extra_sections or [])
+    path = out / "report.md"
+    path.write_text("\n".join(L) + "\n")
+    return path
