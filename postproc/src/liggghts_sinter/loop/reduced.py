@@ -1,0 +1,204 @@
+"""The reduced model: one representative contact per pair of particle types, advanced by the
+plugin's own kernel (``src_plugin/unit_cell_model.h`` on ``sinter_contact.h`` /
+``sinter_pair_constants.h`` and the effect headers), loaded with ctypes from
+``libsinter_kernel.so`` (built by ``scripts/setup.sh`` next to the liggghts binary).
+
+Library lookup: env ``LIGGGHTS_SINTER_KERNEL``, else ``$LIGGGHTS_BIN/../lib/libsinter_kernel.so``,
+else the worktree's ``build/lib``. Model and its closures: docs (README "Forward models and
+candidate effects", A53-A54)."""
+from __future__ import annotations
+
+import ctypes
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .. import materials as material_tables
+from .effects import resolve
+from .params import check_params, pair_diffusion
+from .schedule import KELVIN, Schedule
+
+__all__ = ["ReducedSystem", "simulate_reduced", "kernel_library", "GERMAN_Z_SLOPE"]
+
+KERNEL_NAME = "libsinter_kernel.so"
+GERMAN_Z_SLOPE = 11.0          # Z = 2 + 11 rho^2 (German 2014), as unit_cell_model.h
+OUT_COLUMNS = ("t", "T_furnace", "T", "rho", "Z", "G")
+_lib = None
+
+
+def kernel_library() -> ctypes.CDLL:
+    """The kernel's shared library (cached); FileNotFoundError naming the paths tried."""
+    global _lib
+    if _lib is not None:
+        return _lib
+    tried = []
+    if os.environ.get("LIGGGHTS_SINTER_KERNEL"):
+        tried.append(Path(os.environ["LIGGGHTS_SINTER_KERNEL"]))
+    if os.environ.get("LIGGGHTS_BIN"):
+        tried.append(Path(os.environ["LIGGGHTS_BIN"]).resolve().parent.parent / "lib" / KERNEL_NAME)
+    tried.append(Path(__file__).resolve().parents[4] / "build" / "lib" / KERNEL_NAME)
+    for path in tried:
+        if path.is_file():
+            lib = ctypes.CDLL(str(path))
+            lib.sinter_kernel_n_constants.restype = ctypes.c_int
+            lib.sinter_kernel_constant_name.restype = ctypes.c_char_p
+            lib.sinter_kernel_constant_name.argtypes = [ctypes.c_int]
+            lib.sinter_kernel_run.restype = ctypes.c_int
+            _lib = lib
+            return lib
+    raise FileNotFoundError("ERROR: no reduced-model kernel " + KERNEL_NAME + " (tried: " + ", ".join(map(str, tried))
+                            + "); build it with scripts/setup.sh or set LIGGGHTS_SINTER_KERNEL")
+
+
+@dataclass(frozen=True)
+class ReducedSystem:
+    """The powder as the reduced model sees it: particle types, their mean diameters and volume
+    fractions, the shares of contacts per type pair (surface-area fractions, A54), green density
+    and coordination."""
+    table: object                 # materials.MaterialTable
+    types: tuple                  # particle type ids
+    diameters_m: tuple
+    volume_fractions: tuple
+    green_density: float
+    green_coordination: float
+
+    @classmethod
+    def from_material_table(cls, path, types=(1,), diameters_um=None, volume_fractions=None,
+                            green_density: float = 0.60, green_coordination: float | None = None) -> "ReducedSystem":
+        """``types``: particle type ids of the table; ``diameters_um``: mean diameter per type
+        (default: Table 1's number mean of the type's name); ``volume_fractions``: per type (default
+        1 for one type, Table 1's for NiAl/Al2O3); ``green_coordination``: Z at the green density
+        (default German's 2 + 11 rho_g^2)."""
+        from ..specimen.sizes import TABLE1_SIZES
+        table = material_tables.load(path)
+        types = tuple(int(t) for t in types)
+        if not types or len(set(types)) != len(types):
+            raise ValueError(f"types must be distinct particle type ids, got {types!r}")
+        for t in types:
+            try:
+                at = table.type(t)
+            except KeyError as exc:
+                raise ValueError(str(exc.args[0])) from None
+            if at.is_wall:
+                raise ValueError(f"{path}: type {t} ({at.name}) is a wall, not a particle type")
+        names = [table.type(t).name for t in types]
+        if diameters_um is None:
+            missing = [n for n in names if n not in TABLE1_SIZES]
+            if missing:
+                raise ValueError(f"diameters_um needed: no Table 1 size for {', '.join(missing)}")
+            diameters_um = [TABLE1_SIZES[n]["mean"] for n in names]
+        if volume_fractions is None:
+            if len(types) == 1:
+                volume_fractions = [1.0]
+            elif all(n in TABLE1_SIZES for n in names):
+                volume_fractions = [TABLE1_SIZES[n]["volume_fraction"] for n in names]
+            else:
+                raise ValueError("volume_fractions needed for several types without Table 1 sizes")
+        d = np.asarray(diameters_um, dtype=float) * 1e-6
+        f = np.asarray(volume_fractions, dtype=float)
+        if d.shape != (len(types),) or f.shape != (len(types),):
+            raise ValueError(f"diameters_um and volume_fractions need one value per type ({len(types)})")
+        if not (np.all(d > 0) and np.all(np.isfinite(d))):
+            raise ValueError(f"diameters_um must be > 0, got {list(diameters_um)}")
+        if not (np.all(f >= 0) and abs(f.sum() - 1.0) < 1e-9):
+            raise ValueError(f"volume_fractions must be >= 0 and sum to 1, got {list(volume_fractions)}")
+        if not 0.3 <= green_density < 0.95:
+            raise ValueError(f"green_density must be in [0.3, 0.95), got {green_density!r}")
+        Zg = 2.0 + GERMAN_Z_SLOPE * green_density ** 2 if green_coordination is None else float(green_coordination)
+        if not Zg > 0:
+            raise ValueError(f"green_coordination must be > 0, got {green_coordination!r}")
+        return cls(table, types, tuple(d), tuple(f), float(green_density), Zg)
+
+    def surface_fractions(self) -> np.ndarray:
+        x = np.asarray(self.volume_fractions) / np.asarray(self.diameters_m)
+        return x / x.sum()
+
+    def pairs(self) -> list[tuple[int, int, float]]:
+        """(type i, type j, share of contacts) for i <= j: random mixing of surface (A54)."""
+        s = self.surface_fractions()
+        out = []
+        for a in range(len(self.types)):
+            for b in range(a, len(self.types)):
+                out.append((self.types[a], self.types[b], s[a] * s[b] * (1.0 if a == b else 2.0)))
+        return out
+
+    def particle_volume(self) -> float:
+        """Number-mean particle volume [m^3]."""
+        v = math.pi / 6.0 * np.asarray(self.diameters_m) ** 3
+        f = np.asarray(self.volume_fractions)
+        return float(f.sum() / (f / v).sum())
+
+
+def _constants_row(lib, table, params, i, j) -> list[float]:
+    """The pair's constants in the kernel's CONSTANTS order (names asked from the library)."""
+    by_property = {prop: key for key, (prop, *_rest) in material_tables.SINTER_KEYS.items()}
+    D0, dH = pair_diffusion(table, params, i, j)
+    row = []
+    for k in range(lib.sinter_kernel_n_constants()):
+        prop = lib.sinter_kernel_constant_name(k).decode()
+        if prop == "sinterNeckFloor":
+            row.append(table.neck_floor)
+        elif prop not in by_property:
+            raise RuntimeError(f"kernel constant {prop} has no material-table key (materials.SINTER_KEYS)")
+        else:
+            key = by_property[prop]
+            row.append(D0 if key == "D0" else dH if key == "dH" else float(table.pair(key, i, j)))
+    return row
+
+
+def effect_vector(effects: dict) -> list[float]:
+    """The kernel's 8 effect values (grain growth on, n, k0 [m^n/s], Q, G0 [m], m; tau [s]; beta)."""
+    fx = resolve(effects)
+    g = fx.get("grain_growth")
+    out = [0.0, 3.0, 0.0, 0.0, 1e-6, 1.0] if g is None else \
+        [1.0, g["n"], 10.0 ** g["log10_k0"] * 1e-6 ** g["n"], g["Q"], g["G0_um"] * 1e-6, g["m"]]
+    out.append(fx["thermal_lag"]["tau_s"] if "thermal_lag" in fx else 0.0)
+    out.append(fx["die_friction"]["beta"] if "die_friction" in fx else 0.0)
+    return out
+
+
+def simulate_reduced(schedule: Schedule, system: ReducedSystem, params: dict | None = None, effects: dict | None = None,
+                     times_s=None, max_step_s: float = 5.0, max_neck_change: float = 0.02,
+                     max_strain_step: float = 1e-3) -> pd.DataFrame:
+    """Relative density against process time under ``schedule``. Columns: ``time_s``,
+    ``temperature_C`` (the schedule's furnace temperature), ``relative_density``, and
+    ``specimen_C`` (with thermal lag), ``coordination``, ``grain_size_um``. ``times_s``: sample
+    times (default 201 over the schedule). ValueError for bad parameters, effects or input."""
+    if not isinstance(schedule, Schedule):
+        raise ValueError("schedule must be a liggghts_sinter.loop.schedule.Schedule")
+    params = check_params(params, system.types)
+    lib = kernel_library()
+    if "green_density" in params:
+        system = ReducedSystem(system.table, system.types, system.diameters_m, system.volume_fractions,
+                               float(params["green_density"]),
+                               system.green_coordination + GERMAN_Z_SLOPE * (params["green_density"] ** 2 - system.green_density ** 2))
+    times = np.linspace(0.0, schedule.end_s, 201) if times_s is None else np.asarray(times_s, dtype=float).ravel()
+    if times.size == 0 or not np.all(np.isfinite(times)) or times.min() < 0 or np.any(np.diff(times) < 0):
+        raise ValueError("times_s must be finite, >= 0 and sorted")
+    tT, TC = schedule.temperature_points
+    tp, pM = schedule.pressure_points
+    rows, geo = [], []
+    for i, j, share in system.pairs():
+        rows += _constants_row(lib, system.table, params, i, j)
+        ri = system.diameters_m[system.types.index(i)] / 2
+        rj = system.diameters_m[system.types.index(j)] / 2
+        geo += [ri, rj, system.table.effective_modulus(i, j), share, 100 * i + j]
+    npairs = len(system.pairs())
+    dbl = lambda x: (ctypes.c_double * len(x))(*map(float, x))   # noqa: E731
+    out = (ctypes.c_double * (6 * times.size))()
+    msg = ctypes.create_string_buffer(512)
+    rc = lib.sinter_kernel_run(
+        ctypes.c_int(tT.size), dbl(tT), dbl(TC + KELVIN), ctypes.c_int(tp.size), dbl(tp), dbl(pM * 1e6),
+        ctypes.c_int(npairs), dbl(rows), dbl(geo), ctypes.c_double(system.particle_volume()),
+        ctypes.c_double(system.green_density), ctypes.c_double(system.green_coordination),
+        dbl(effect_vector(effects)), dbl([max_step_s, max_neck_change, max_strain_step]),
+        ctypes.c_int(times.size), dbl(times), out, msg, ctypes.c_int(len(msg)))
+    if rc != 0:
+        raise ValueError(f"reduced model: {msg.value.decode()}")
+    a = np.frombuffer(out, dtype=float).reshape(times.size, 6)
+    return pd.DataFrame({"time_s": a[:, 0], "temperature_C": a[:, 1] - KELVIN, "relative_density": a[:, 3],
+                         "specimen_C": a[:, 2] - KELVIN, "coordination": a[:, 4], "grain_size_um": a[:, 5] * 1e6})
