@@ -12,6 +12,7 @@ sqrt(n / n_eff) for correlated points (A59).
 """
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 
 import lmfit
@@ -118,6 +119,14 @@ def _bounds(name: str, start: float, table: dict) -> tuple:
     raise ValueError(f"no bounds for {name}")
 
 
+def _fixed_value(dataset, effect: str, p: str, spec: dict) -> float:
+    """An effect parameter the loop does not fit (candidates.FIXED_IN_LOOP): its table default,
+    the initial grain size the dataset's mean particle size (A62)."""
+    if effect == "grain_growth" and p == "G0_um":
+        return float(np.clip(dataset.diameters_um[0], spec["lower"], spec["upper"]))
+    return float(spec["default"])
+
+
 def predict(curve, system, values: dict, effects: dict, times_s=None) -> pd.DataFrame:
     """The measured curve as the model (forward model, then measurement effects) predicts it at
     the curve's times (or ``times_s``)."""
@@ -155,35 +164,47 @@ def calibrate(dataset, curves, model: Model, start: dict, system=None, noise: fl
     for k, v in start.items():
         if SEP in k and k.split(SEP)[0] not in model.effects:
             continue
-        vary = k in model.params or SEP in k
+        vary = k in model.params or (SEP in k and k.split(SEP)[1] in table[k.split(SEP)[0]].fitted)
         lo, hi = _bounds(k, v, table) if vary else (-np.inf, np.inf)
         pars.add(k, value=float(np.clip(v, lo, hi)) if vary else float(v), vary=vary,
                  min=lo if vary else -np.inf, max=hi if vary else np.inf)
     for e in model.effects:
         for p, spec in table[e].parameters.items():
             k = f"{e}{SEP}{p}"
-            if k not in pars:
-                pars.add(k, value=float(spec.get("start", spec["default"])), min=float(spec["lower"]),
-                         max=float(spec["upper"]))
+            if k in pars:
+                continue
+            if p in table[e].fitted:
+                pars.add(k, value=float(spec["default"]), min=float(spec["lower"]), max=float(spec["upper"]))
+            else:
+                pars.add(k, value=float(_fixed_value(dataset, e, p, spec)), vary=False)
     for k in model.params:
         if k not in pars:
             raise ValueError(f"no start value for {k}")
     data = [(c, c.data.relative_density.to_numpy()) for c in curves]
+    n_data = sum(len(rho) for _, rho in data)
 
     def residual(p):
         values = p.valuesdict()
         effects = _effects_of(values, model.effects)
-        out = [(predict(c, system, values, effects).relative_density.to_numpy() - rho) / sigma for c, rho in data]
+        try:
+            out = [(predict(c, system, values, effects).relative_density.to_numpy() - rho) / sigma for c, rho in data]
+        except ValueError as exc:          # parameters the forward model refuses count as far off
+            if not str(exc).startswith("reduced model:"):
+                raise
+            return np.full(n_data, 1e3)
         r = np.concatenate(out)
         return np.where(np.isfinite(r), r, 1e3)   # a failed model point counts as very far off
 
     mini = lmfit.Minimizer(residual, pars, scale_covar=True)
     # finite-difference steps of 1e-3 (relative): the forward models integrate in steps, so a
     # smaller step would differentiate their discretisation, not the physics
-    res = mini.minimize(method="least_squares", max_nfev=max_nfev, x_scale="jac", diff_step=1e-3)
+    with warnings.catch_warnings():      # a singular covariance gives stderr None, reported as such
+        warnings.simplefilter("ignore", RuntimeWarning)
+        res = mini.minimize(method="least_squares", max_nfev=max_nfev, x_scale="jac", diff_step=1e-3)
     values = dict(res.params.valuesdict())
     n = len(res.residual)
-    stderr = {k: res.params[k].stderr for k in res.var_names}
+    stderr = {k: (None if res.params[k].stderr is None or not np.isfinite(res.params[k].stderr)
+                  else float(res.params[k].stderr)) for k in res.var_names}
     correl = {(a, b): res.params[a].correl.get(b) for a in res.var_names for b in res.var_names
               if a < b and res.params[a].correl}
     fit = Fit(model, tuple(c.label for c in curves), values, stderr, correl, n, res.nvarys,

@@ -168,7 +168,7 @@ def load_dataset(path) -> Dataset:
     noise = (_number(path, "[dataset]", "noise", d["noise"], lambda x: x > 0, "> 0") if "noise" in d else None)
     if d["kind"] not in DATA_KINDS:
         raise ValueError(f"{path}: [dataset] kind = {d['kind']!r} must be one of {', '.join(DATA_KINDS)}")
-    data_dir = here / d.get("data_dir", ".")
+    data_dir = (here / d.get("data_dir", ".")).resolve()
     ds = Dataset(path, str(d["name"]), str(d["source"]), material, types, diam, fracs, green, noise, d["kind"])
     if not isinstance(doc["curve"], list) or not doc["curve"]:
         raise ValueError(f"{path}: needs at least one [[curve]]")

@@ -1,6 +1,6 @@
 """Measurement effects: what the instrument or the data reduction does to a true densification
 curve, applied to a forward model's curve (``time_s, temperature_C, relative_density``) after the
-model. Their names, physics, sources, parameters and bounds are the ``lives = "measurement"``
+model. Their names, physics, sources, parameters and bounds are the ``where = "measurement"``
 entries of ``data/effects.toml`` (the one source); each has one function here.
 
 * ``dilatometer_expansion`` (``alpha_per_K``): a push-rod dilatometer records the specimen's

@@ -136,10 +136,13 @@ def write_report(result, out_dir, extra_sections: list[str] | None = None) -> Pa
         e = effects[name]
         pars = ", ".join(f"{p} = {result.final.values[f'{name}{SEP}{p}']:.4g} {s['unit']}"
                          for p, s in e.parameters.items())
-        L += [f"- **{name}** ({e.lives}): {e.physics} Source: {e.source}. Fitted: {pars}."]
+        L += [f"- **{name}** ({e.where}): {e.physics} Source: {e.source}. Fitted: {pars}."]
     L += ["", "## Before / after", "",
           "RMSE and max |Δρ_rel| of model − measured per curve, baseline (no effect) and after (chosen effects).", "",
-          _md(table), "", "![measured vs model](fig_curves.png)", "", "![residuals](fig_residuals.png)", "",
+          _md(table), "",
+          f"Leave-one-rate-out held-out RMSE over the fitted curves: before {result.heldout_rmse[result.baseline.model.label]:.4f}, "
+          f"after {result.heldout_rmse[result.final.model.label]:.4f}.", "",
+          "![measured vs model](fig_curves.png)", "", "![residuals](fig_residuals.png)", "",
           "## Parameters", "", "Baseline:", "", _md(_param_rows(result.baseline)), "",
           "After:", "", _md(_param_rows(result.final)), "",
           f"T_ref_K = {result.T_ref_K:.0f} K (fixed). Uncertainties: lmfit covariance scaled by the reduced "
@@ -158,7 +161,7 @@ def write_report(result, out_dir, extra_sections: list[str] | None = None) -> Pa
         cols = ["model", "k", "rmse_fit", "heldout_rmse", "heldout_ratio", "d_aic", "d_bic", "akaike_weight", "accepted"]
         L += [f"Round {i}:", "", _md(r[cols]), ""]
     L += ["Candidate library (data/effects.toml):", "",
-          _md(pd.DataFrame([{"effect": e.name, "lives": e.lives, "physics": e.physics, "source": e.source}
+          _md(pd.DataFrame([{"effect": e.name, "where": e.where, "physics": e.physics, "source": e.source}
                             for e in effects.values()])), ""]
     L += list(extra_sections or [])
     path = out / "report.md"

@@ -105,8 +105,13 @@ def _scan_start(dataset, curves, system, model, start, sigma) -> dict:
     best, best_sse = start, np.inf
     for dec in SCAN_DECADES:
         trial = dict(start, **{key: start[key] + dec})
-        sse = sum(float(np.sum((predict(c, system, trial, {}).relative_density.to_numpy()
-                                - c.data.relative_density.to_numpy()) ** 2)) for c in curves)
+        try:
+            sse = sum(float(np.sum((predict(c, system, trial, {}).relative_density.to_numpy()
+                                    - c.data.relative_density.to_numpy()) ** 2)) for c in curves)
+        except ValueError as exc:          # outside what the forward model accepts
+            if not str(exc).startswith("reduced model:"):
+                raise
+            continue
         if np.isfinite(sse) and sse < best_sse:
             best, best_sse = trial, sse
     return best

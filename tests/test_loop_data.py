@@ -1,0 +1,139 @@
+"""The loop's inputs and statistics without a forward model: the strict measured-curve reader and
+the dataset description (one ERROR naming file and line), the measurement effects against an
+independent derivation, and the residual diagnostics on series of known statistics."""
+import numpy as np
+import pandas as pd
+import pytest
+
+from liggghts_sinter.__main__ import main as cli
+from liggghts_sinter.loop.dataset import load_dataset
+from liggghts_sinter.loop.measurement import apply_measurement
+from liggghts_sinter.loop.residuals import diagnose, effective_points
+from liggghts_sinter.readers import ReadError, read_measured_curve
+
+from harness import REPO, SHARED
+
+ALUMINA_DS = REPO / "examples" / "measured" / "alumina" / "dataset.toml"
+HEADER = "time_s,temperature_C,relative_density\n"
+
+
+def write(path, text):
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize("text, line, words", [
+    ("temperature_C,density\n1000,0.6\n", 1, "missing column(s) relative_density"),
+    (HEADER + "0,1000,0.6\n60,1010,abc\n", 3, "relative_density is not a number"),
+    (HEADER + "0,1000,0.6\n60,1010,1.02\n", 3, "outside (0, 1]"),
+    (HEADER + "0,1000,0.6\n60,1010,0\n", 3, "outside (0, 1]"),
+    (HEADER + "0,1000,0.6\n60,1010,0.61\n60,1020,0.62\n", 4, "does not increase"),
+    (HEADER + "0,1000,0.6\n60,,0.61\n", 3, "temperature_C is not a number"),
+    ("temperature_C,relative_density,pressure_MPa\n1000,0.6,-1\n", 2, "negative"),
+    ("temperature_C,relative_density\n", 2, "no rows"),
+])
+def test_bad_measured_csv_names_file_and_line(tmp_path, text, line, words):
+    p = write(tmp_path / "m.csv", text)
+    with pytest.raises(ReadError) as e:
+        read_measured_curve(p)
+    assert e.value.line == line and words in str(e.value) and str(p) in str(e.value)
+
+
+def test_measured_csv_optional_columns(tmp_path):
+    d = read_measured_curve(write(tmp_path / "m.csv", "temperature_C,relative_density,note\n1000,0.6,x\n1010,0.61,y\n"))
+    assert list(d.columns) == ["time_s", "temperature_C", "relative_density", "pressure_MPa"]
+    assert d.time_s.isna().all() and (d.pressure_MPa == 0).all() and d.relative_density.iloc[1] == 0.61
+
+
+def dataset_text(csv="m.csv", **curve):
+    c = {"file": f'"{csv}"', "T_start_C": 1000.0, "T_end_C": 1100.0, "rate_K_per_min": 10.0, **curve}
+    return ("[dataset]\nname = \"t\"\nsource = \"test\"\nmaterial = \"" + str(REPO / "examples/materials/alumina.toml")
+            + "\"\ntypes = [1]\ndiameters_um = [0.3]\ngreen_density = 0.6\nkind = \"digitised\"\n\n[[curve]]\n"
+            + "".join(f"{k} = {v}\n" for k, v in c.items()))
+
+
+def test_dataset_times_from_the_ramp(tmp_path):
+    write(tmp_path / "m.csv", "temperature_C,relative_density\n1000,0.6\n1050,0.62\n1100,0.7\n")
+    ds = load_dataset(write(tmp_path / "d.toml", dataset_text()))
+    c = ds.curves[0]
+    assert np.allclose(c.data.time_s, [0.0, 300.0, 600.0])       # (T - T_start) / (10 K/min)
+    assert ds.curve("10") is c and ds.curve("m") is c and ds.pair == "11"
+
+
+@pytest.mark.parametrize("csv, curve, words", [
+    ("temperature_C,relative_density\n1000,0.6\n1150,0.7\n", {}, "m.csv, line 3: temperature_C 1150 is outside the schedule"),
+    ("temperature_C,relative_density\n1000,0.6\n990,0.7\n", {"T_start_C": 980.0}, "m.csv, line 3: temperature_C does not increase"),
+    (HEADER + "0,1000,0.6\n900,1090,0.7\n", {}, "m.csv, line 3: time_s 900 is outside the schedule"),
+    (HEADER + "0,1000,0.6\n60,1050,0.7\n", {}, "m.csv, line 3: temperature_C 1050 at time_s 60 differs from the schedule"),
+    ("temperature_C,relative_density\n1000,0.6\n", {"rate_K_per_min": 0.0}, "rate_K_per_min = 0.0 must be > 0"),
+    ("temperature_C,relative_density\n1000,0.6\n", {"colour": '"red"'}, "unknown key(s) colour"),
+])
+def test_bad_dataset_stops_with_one_error(tmp_path, capsys, csv, curve, words):
+    write(tmp_path / "m.csv", csv)
+    d = write(tmp_path / "d.toml", dataset_text(**curve))
+    assert cli(["loop", str(d), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("ERROR: ") and words in err[0], err
+
+
+def test_missing_dataset_keys_and_files(tmp_path):
+    with pytest.raises(ValueError, match="missing green_density"):
+        load_dataset(write(tmp_path / "d.toml", dataset_text().replace("green_density = 0.6\n", "")))
+    with pytest.raises(ValueError, match="file 'nope.csv' not found"):
+        load_dataset(write(tmp_path / "d.toml", dataset_text(csv="nope.csv")))
+    with pytest.raises(ValueError, match="not valid TOML"):
+        load_dataset(write(tmp_path / "d.toml", "[dataset\n"))
+
+
+def test_shared_alumina_dataset_reads():
+    ds = load_dataset(ALUMINA_DS)
+    assert [c.rate_K_per_min for c in ds.curves] == [5.0, 10.0, 20.0]
+    assert ds.curves[0].path == (SHARED / "data" / "measured" / "alumina_5Cpm.csv").resolve()
+    for c in ds.curves:                          # every point on its ramp from 1000 C
+        assert np.allclose(c.data.time_s, (c.data.temperature_C - 1000.0) / c.rate_K_per_min * 60.0)
+
+
+def test_dilatometer_expansion_from_lengths():
+    """Independent route: a specimen of true density rho has length L = L0 (rho0/rho)^(1/3); with
+    its expansion left in the record reads L (1 + alpha dT); density from that length."""
+    T = np.array([1000.0, 1200.0, 1400.0])
+    rho = np.array([0.6, 0.75, 0.95])
+    alpha, T0, rho0, L0 = 8e-6, 1000.0, 0.6, 10.0
+    L_record = L0 * (rho0 / rho) ** (1 / 3) * (1 + alpha * (T - T0))
+    expected = rho0 * (L0 / L_record) ** 3
+    curve = pd.DataFrame({"time_s": [0, 1, 2], "temperature_C": T, "relative_density": rho})
+    got = apply_measurement(curve, {"dilatometer_expansion": {"alpha_per_K": alpha}}, T0).relative_density
+    assert np.allclose(got, expected, rtol=1e-12)
+    scaled = apply_measurement(curve, {"theoretical_density": {"factor": 0.97}, "grain_growth": {}}, T0)
+    assert np.allclose(scaled.relative_density, 0.97 * rho)          # forward effects are not applied here
+
+
+def test_effective_points_of_ar1():
+    rng = np.random.default_rng(3)
+    phi, n = 0.6, 4000
+    e = rng.normal(size=n)
+    x = np.empty(n)
+    x[0] = e[0]
+    for i in range(1, n):
+        x[i] = phi * x[i - 1] + e[i]
+    assert effective_points(x) == pytest.approx(n * (1 - phi) / (1 + phi), rel=0.1)
+    assert effective_points(rng.normal(size=n)) > 0.9 * n
+
+
+def residual_table(r, T):
+    n = len(r) // 2
+    return pd.DataFrame({"curve": ["a"] * n + ["b"] * (len(r) - n), "rate_K_per_min": [5.0] * n + [20.0] * (len(r) - n),
+                         "time_s": np.r_[np.arange(n), np.arange(len(r) - n)] * 60.0, "temperature_C": T,
+                         "measured": 0.6 + 0.3 * (T - T.min()) / np.ptp(T), "residual": r})
+
+
+def test_diagnose_noise_and_systematic():
+    rng = np.random.default_rng(5)
+    T = np.r_[np.linspace(1000, 1500, 40), np.linspace(1000, 1500, 40)]
+    white = diagnose(residual_table(rng.normal(0, 0.004, 80), T), 0.004, 3)
+    assert not white["systematic"] and white["verdict"] == "consistent with noise"
+    bent = diagnose(residual_table(0.012 * np.sin((T - 1000) / 500 * np.pi) + rng.normal(0, 0.004, 80), T), 0.004, 3)
+    assert bent["systematic"] and "autocorrelated" in bent["verdict"]
+    assert (bent["per_curve"].durbin_watson < 1.0).all() and (white["per_curve"].durbin_watson > 1.4).all()
+    tilt = diagnose(residual_table(2e-5 * (T - 1250) + rng.normal(0, 0.004, 80), T), 0.004, 3)
+    assert "trend against temperature_C" in tilt["verdict"]
