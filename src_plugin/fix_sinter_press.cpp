@@ -3,6 +3,7 @@
 ------------------------------------------------------------------------- */
 
 #include "fix_sinter_press.h"
+#include "die_friction.h"
 #include "fix_sinter_temperature.h"
 #include "program_args.h"
 #include "atom.h"
@@ -35,7 +36,7 @@ const double INTEGRAL_BAND = 0.05;   // integral action only within 5 % of gain 
 
 FixSinterPress::FixSinterPress(LAMMPS *lmp, int narg, char **arg) :
   Fix(lmp, narg, arg), program_("pressure", "Pa", false), rate_max_(0.0), gain_(0.1), pscale_(0.0), integral_time_(0.0), integral_(0.0), lateral_(LATERAL_OPEN), pair_(NULL),
-  p_target_(0.0), p_measured_(0.0), strain_rate_(0.0), id_temp_(NULL), id_press_(NULL), pressure_(NULL),
+  p_target_(0.0), p_measured_(0.0), strain_rate_(0.0), pfactor_(1.0), id_temp_(NULL), id_press_(NULL), pressure_(NULL),
   id_clock_(NULL), clock_fix_(NULL)
 {
   vector_flag = 1;
@@ -66,6 +67,17 @@ FixSinterPress::FixSinterPress(LAMMPS *lmp, int narg, char **arg) :
     const char *kw = arg[iarg];
     if (strcmp(kw, "lateral") == 0 && iarg + 1 < narg) {
       lateral_ = parse_lateral(arg[iarg + 1]);
+      iarg += 2;
+      continue;
+    }
+    if (strcmp(kw, "die_friction") == 0 && iarg + 1 < narg) {   // Janssen's mean pressure (A52)
+      const double beta = LIGGGHTS_SINTER::parse_number(error, FIXNAME, arg[iarg + 1], kw);
+      if (!(beta >= 0.0 && beta <= 100.0)) {
+        char msg[200];
+        snprintf(msg, sizeof(msg), "fix sinter/press: die_friction beta (= 4 mu_w K H / D) must be in [0, 100], got %g", beta);
+        error->all(FLERR, msg);
+      }
+      pfactor_ = SinterLaw::janssen_pressure_factor(beta);
       iarg += 2;
       continue;
     }
@@ -270,7 +282,7 @@ void FixSinterPress::measure_stresses()
 void FixSinterPress::setup(int)
 {
   if (!size_checked_) check_specimen_size();
-  p_target_ = program_.value(program_time());
+  p_target_ = program_.value(program_time()) * pfactor_;
   measure_stresses();
   p_measured_ = stress_[2];
   pressure_->addstep(update->ntimestep + 1);
@@ -279,7 +291,7 @@ void FixSinterPress::setup(int)
 void FixSinterPress::end_of_step()
 {
   clock_.advance(update->ntimestep, update->dt);
-  p_target_ = program_.value(program_time());
+  p_target_ = program_.value(program_time()) * pfactor_;
   measure_stresses();
   p_measured_ = stress_[2];
   const double e = (p_target_ - p_measured_) / (gain_ * pscale_);

@@ -3,6 +3,7 @@
 
    fix ID all sinter/press [clock TEMPFIX] [units si|process] start p0 SEGMENT ... rate_max E
                                    [gain g] [integral Ti] [pressure_scale P] [lateral rigid|open|free]
+                                   [die_friction beta]
    fix ID all sinter/press [clock TEMPFIX] [units si|process] file PATH ...
      SEGMENT = ramp p rate R | ramp p time t | hold t | hold stage K
        units si (default): Pa, Pa/s, s;  units process: MPa, MPa/min, min
@@ -19,6 +20,9 @@
    tensile (the specimen parts from the die wall; a die cannot pull);
    free = x, y servoed to zero stress (the ejected, free-standing specimen).
    Atoms are remapped affinely with the box (as fix deform remap x).
+   die_friction beta (A52, die_friction.h): the specimen is a sample of a die-pressed part whose
+   axial stress decays from the punch by wall friction (Janssen); the servo then holds the mean
+   p_eff = p (1 - exp(-beta)) / beta, beta = 4 mu_w K H / D (default off, beta = 0: p_eff = p).
    Control law (every step, after the forces), e = (p(t) - sigma_zz) / (gain * P):
      eps_dot = -rate_max * clamp(tanh(e) + I, -1, 1),
      dI/dt = e / Ti while |e| < 0.05, I in [-1, 1]      (only with 'integral Ti')
@@ -32,7 +36,7 @@
    of the packing) must be long against the elastic wave transit time
    L_z/sqrt(M/rho_bulk), else the servo rings; a real-mass 20 um NiAl-Al2O3
    specimen holds 30 MPa within 0.01 % with rate_max 3e4, gain 0.1 (tests).
-   Output: f_ID[1..11] = target p [Pa], measured sigma_zz [Pa], z length [m],
+   Output: f_ID[1..11] = target p [Pa] (p_eff with die_friction), measured sigma_zz [Pa], z length [m],
    strain rate [1/s], segment (1-based), program time [s] (process time with clock), integral term I,
    sigma_xx, sigma_yy [Pa] (compression positive), x and y lengths [m].
    The program time and I are written to restart files.
@@ -87,6 +91,7 @@ private:
   int lateral_;                    // die walls x, y: LATERAL_*
   double stress_[3];               // measured xx, yy, zz [Pa], compression positive
   double p_target_, p_measured_, strain_rate_;
+  double pfactor_;                  // die_friction: mean pressure / punch pressure (Janssen, A52)
   char *id_temp_, *id_press_;
   class Compute *pressure_;
   char *id_clock_;                 // fix sinter/temperature whose process time the program follows (or NULL)

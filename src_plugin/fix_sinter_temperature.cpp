@@ -3,6 +3,7 @@
 ------------------------------------------------------------------------- */
 
 #include "fix_sinter_temperature.h"
+#include "thermal_lag.h"
 #include "program_args.h"
 #include "atom.h"
 #include "comm.h"
@@ -28,11 +29,11 @@ const char *FIXNAME = "fix sinter/temperature";
 
 FixSinterTemperature::FixSinterTemperature(LAMMPS *lmp, int narg, char **arg) :
   Fix(lmp, narg, arg), program_("temperature", "K", true), stage_(1), mass_scale_(0.0), T_(0.0), Tref_(293.15),
-  expand_(false), fix_rref_(NULL), rref_name_(NULL)
+  lag_time_(0.0), grain_on_(false), G_(0.0), t_last_(0.0), expand_(false), fix_rref_(NULL), rref_name_(NULL)
 {
   scalar_flag = 1;
   vector_flag = 1;
-  size_vector = 12;
+  size_vector = 14;
   global_freq = 1;
   extscalar = 0;
   extvector = 0;
@@ -77,6 +78,22 @@ FixSinterTemperature::FixSinterTemperature(LAMMPS *lmp, int narg, char **arg) :
       }
       expand_ = true;
       iarg += ntypes + 1;
+    } else if (strcmp(kw, "thermal_lag") == 0 && iarg + 1 < narg) {   // A51
+      lag_time_ = positive(arg[iarg + 1], "thermal_lag tau [s of process time]");
+      iarg += 2;
+    } else if (strcmp(kw, "grain_growth") == 0) {                        // A50
+      if (iarg + 5 >= narg)
+        error->all(FLERR, "fix sinter/temperature: syntax is 'grain_growth n k0 Q G0 m' (exponent, m^n/s, J/mol, m, "
+                          "mobility exponent)");
+      const char *what[5] = {"grain_growth n", "grain_growth k0", "grain_growth Q", "grain_growth G0", "grain_growth m"};
+      double v[5];
+      for (int k = 0; k < 5; ++k) v[k] = LIGGGHTS_SINTER::parse_number(error, FIXNAME, arg[iarg + 1 + k], what[k]);
+      grain_.n = v[0]; grain_.k0 = v[1]; grain_.Q = v[2]; grain_.G0 = v[3]; grain_.m = v[4];
+      const char *bad = SinterLaw::check_grain_growth(grain_);
+      if (*bad) error->all(FLERR, (std::string(FIXNAME) + ": " + bad).c_str());
+      grain_on_ = true;
+      G_ = grain_.G0;
+      iarg += 6;
     } else if (strcmp(kw, "reference") == 0 && iarg + 1 < narg) {
       Tref_ = LIGGGHTS_SINTER::parse_number(error, FIXNAME, arg[iarg + 1], "reference");
       if (!(Tref_ > 0.0)) error->all(FLERR, "fix sinter/temperature: reference temperature must be > 0 K");
@@ -100,6 +117,7 @@ FixSinterTemperature::FixSinterTemperature(LAMMPS *lmp, int narg, char **arg) :
     update->timestep_set = true;
   }
   T_ = program_.value(process_time());
+  t_last_ = process_time();
 
   if (expand_) {
     if (!atom->radius_flag || !atom->rmass_flag)
@@ -195,10 +213,19 @@ double FixSinterTemperature::expansion_factor(int type, double T) const
   return 1.0 + alpha_[type] * (T - Tref_);
 }
 
-// T at the current program time; radii r = r_ref (1 + alpha (T - Tref)), mass kept
+// Specimen T at the current process time: the furnace program, or with thermal_lag its exact
+// first-order response over the process time since the last update (A51); the grain size over
+// the same interval (A50). Radii r = r_ref (1 + alpha (T - Tref)), mass kept.
 void FixSinterTemperature::apply_temperature()
 {
-  T_ = program_.value(process_time());
+  const double t = process_time(), dt = t - t_last_, T_old = T_;
+  if (lag_time_ > 0.0) {
+    if (dt > 0.0) T_ = SinterLaw::lagged_temperature(T_, program_.value(t_last_), program_.value(t), dt, lag_time_);
+  } else {
+    T_ = program_.value(t);
+  }
+  if (grain_on_ && dt > 0.0) G_ = SinterLaw::grow_grain(grain_, G_, T_old, T_, dt);
+  t_last_ = t;
   if (!expand_) return;
   double *rref = fix_rref_->vector_atom;
   double *radius = atom->radius, *rmass = atom->rmass, *density = atom->density;
@@ -250,6 +277,8 @@ double FixSinterTemperature::compute_vector(int n)
     }
     case 9: return clock_.t / map_.end_time();
     case 10: return time_scale();
+    case 12: return program_.value(process_time());
+    case 13: return G_;
     default:   // the program's last step
       return static_cast<double>(SinterLaw::last_step_before(update->ntimestep, clock_.t, map_.end_time(), update->dt, true));
   }
@@ -284,13 +313,18 @@ double FixSinterTemperature::max_rad(int type)
   return rmax_all * (f > fmin ? f : fmin);
 }
 
+// program time, then the specimen temperature and the grain size (thermal_lag, grain_growth)
 void FixSinterTemperature::write_restart(FILE *fp)
 {
-  LIGGGHTS_SINTER::write_program_state(fp, comm->me, clock_, program_);
+  const double extra[2] = {T_, G_};
+  LIGGGHTS_SINTER::write_program_state(fp, comm->me, clock_, program_, extra, 2);
 }
 
 void FixSinterTemperature::restart(char *buf)
 {
-  LIGGGHTS_SINTER::read_program_state(error, FIXNAME, buf, clock_, program_);
-  T_ = program_.value(process_time());
+  double extra[2];
+  LIGGGHTS_SINTER::read_program_state(error, FIXNAME, buf, clock_, program_, extra, 2);
+  T_ = lag_time_ > 0.0 ? extra[0] : program_.value(process_time());
+  if (grain_on_ && extra[1] > 0.0) G_ = extra[1];
+  t_last_ = process_time();
 }

@@ -9,6 +9,7 @@
                time 0 first
    KEYWORD = expansion a1 .. aN | reference Tref
            | time_scale S [cold Sc] | mass_scale M density rho1 .. rhoN | timestep DT
+           | thermal_lag TAU | grain_growth n k0 Q G0 m
 
    Prescribes the uniform temperature T(t) (piecewise_program.h; syntax: program_args.h), which the
    sinter contact model reads every step, and, with `expansion`, scales every
@@ -22,6 +23,11 @@
    mass_scale M density rho1 .. rhoN (A30): rmass = M rho_type 4/3 pi r_ref^3, set at every run's
    init (idempotent, so restarts and mass-scaled data files are not scaled twice).
    timestep DT: the real-mass time step; the run's step is DT sqrt(M).
+   thermal_lag TAU [s of process time] (A51, thermal_lag.h): the specimen temperature (T, the
+   expansion, the law) follows the program as dT/dt = (T_program - T)/TAU; stages and cooling
+   stay on the program. grain_growth n k0 Q G0 m (A50, grain_growth.h; SI: -, m^n/s, J/mol, m, -):
+   G^n - G0^n = k0 int exp(-Q/RT) dt over the specimen temperature in process time; the law's
+   mobility is multiplied by (G0/G)^m (mobility_factor()). Both off by default; both in restarts.
    Output: f_ID = T [K]; f_ID[1..12] =
      [1] T [K]  [2] segment (1-based)  [3] simulated program time [s]
      [4] dT/dt [K/s of process time]  [5] T [degC]  [6] process time [s]
@@ -30,7 +36,8 @@
          strictly before the stage's end in simulated time; the final stage's end step included)
      [9] steps left to [8] (what `run` needs to complete the stage; valid between runs)
      [10] fraction of the program done  [11] time scale [process s per simulated s]
-     [12] last step of the whole program
+     [12] last step of the whole program  [13] programmed (furnace) T [K]  [14] grain size [m]
+     (0 without grain_growth)
    Stage = segment of the schedule as written. State (program time) is written to restart files.
 ------------------------------------------------------------------------- */
 
@@ -42,6 +49,7 @@ FixStyle(sinter/temperature,FixSinterTemperature)
 #define LMP_FIX_SINTER_TEMPERATURE_H
 
 #include "fix.h"
+#include "grain_growth.h"
 #include "piecewise_program.h"
 #include <vector>
 
@@ -69,6 +77,8 @@ public:
   bool cooling() const { return program_.slope(process_time()) < 0.0; }
   // process seconds per simulated second now: the factor of the diffusion mobility
   double time_scale() const { return map_.scale(clock_.t); }
+  // factor of the neck mobility from grain growth (A50); exactly 1 without grain_growth
+  double mobility_factor() const { return grain_on_ ? SinterLaw::grain_mobility_factor(grain_, G_) : 1.0; }
   double expansion_coefficient(int type) const { return alpha_[type]; }
   // largest radius factor r / r_ref that any type reaches over the program (>= 1; A15)
   double largest_expansion_factor() const;
@@ -98,6 +108,11 @@ private:
   double T_;                   // temperature at the program time [K]
   double Tref_;                // reference temperature of the radii [K]
   std::vector<double> alpha_;  // per type, index 1..ntypes
+  double lag_time_;            // thermal_lag tau [s], 0 = off (A51)
+  bool grain_on_;              // grain_growth (A50)
+  SinterLaw::GrainGrowth grain_;
+  double G_;                   // grain size [m]
+  double t_last_;              // process time of the last temperature update [s]
   bool expand_;
   class FixPropertyAtom *fix_rref_;
   char *rref_name_;

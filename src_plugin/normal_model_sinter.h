@@ -83,7 +83,7 @@ public:
 
   inline void beginPass(SurfacesIntersectData &, ForceData &, ForceData &)
   {
-    table.update_temperature(fixT->temperature(), fixT->cooling(), fixT->time_scale());
+    table.update_temperature(fixT->temperature(), fixT->cooling(), fixT->time_scale() * fixT->mobility_factor());
   }
 
   inline void endPass(SurfacesIntersectData &, ForceData &, ForceData &) {}

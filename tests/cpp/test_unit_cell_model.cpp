@@ -1,0 +1,130 @@
+// unit_cell_model.h: the reduced model's statics and kinematics by hand (elastic compaction of a
+// monosized packing in the die below T_act), its effects, and its input checks. The integration
+// of sintering is checked against an independent scipy solve_ivp in tests/test_loop_reduced.py.
+#include "check.h"
+#include "unit_cell_model.h"
+
+using namespace SinterLaw;
+
+namespace {
+
+const double R = 1.24e-6, E = 213.5e9, RHO_G = 0.6;
+
+UnitCellSystem alumina()
+{
+  // Al2O3 like pair (Table 2), T_act 1172.15 K
+  const double v[N_CONSTANTS] = {8.47e-30, 9.751, 389e3, 0.5e-9, 1.28, 127.0, 1172.15, 1.0, 0.01};
+  UnitCellPair p;
+  p.constants = fold_constants(v);
+  p.ri = p.rj = R;
+  p.E = E;
+  p.share = 1.0;
+  p.code = 101;
+  UnitCellSystem s;
+  s.pairs.push_back(p);
+  s.particle_volume = 4.0 / 3.0 * PI * R * R * R;
+  s.green_density = RHO_G;
+  s.green_coordination = 2.0 + 11.0 * RHO_G * RHO_G;
+  return s;
+}
+
+PiecewiseLinearProgram program(const char *q, const char *unit, bool positive, double t1, double x0, double x1)
+{
+  PiecewiseLinearProgram p(q, unit, positive);
+  p.add_point(0.0, x0);
+  p.add_point(t1, x1);
+  return p;
+}
+
+// fixed point of the balance for the density reached elastically under axial p in the die
+double hand_compaction(double p)
+{
+  const double K = 4.0 / 3.0 * E * std::sqrt(R / 2);
+  double u = 0.0;
+  for (int it = 0; it < 50; ++it) {
+    const double rho = RHO_G / std::pow(1.0 - u / (2 * R), 3), Z = 2.0 + 11.0 * rho * rho;
+    const double F = 5.0 / 9.0 * 4.0 * PI * R * R * p / (Z * rho);
+    u = std::pow(F / K, 2.0 / 3.0);
+  }
+  return RHO_G / std::pow(1.0 - u / (2 * R), 3);
+}
+
+void test_elastic_compaction_by_hand()
+{
+  // 30 MPa at room temperature: die held, (9/5) l F = 6 v_p p / (Z rho) = 4 pi R^2 p 2R / (Z rho),
+  // Hertz F = 4/3 E sqrt(R/2) u^1.5, rho = rho_g / (1 - u/2R)^3, Z = Z_g + 11 (rho^2 - rho_g^2)
+  const double p = 30e6;
+  const double rho_hand = hand_compaction(p);
+  UnitCellModel m(alumina(), UnitCellEffects(), UnitCellControl());
+  std::vector<double> t(1, 600.0);
+  std::vector<UnitCellSample> out;
+  CHECK(m.run(program("temperature", "K", true, 600.0, 293.15, 293.15), program("pressure", "Pa", false, 600.0, p, p), t, out).empty());
+  CHECK(out.size() == 1);
+  CHECK(rho_hand > RHO_G + 1e-4);
+  // Z and rho of the step's start enter the balance: relative error of order the strain itself
+  CHECK_NEAR(out[0].rho, rho_hand, 0.0, 2e-5);
+  CHECK_CLOSE(out[0].Z, 2.0 + 11.0 * out[0].rho * out[0].rho, 1e-12);
+
+  // die friction beta = 1: the elastic overlap follows p (1 - e^-1)
+  UnitCellEffects fx;
+  fx.janssen_beta = 1.0;
+  UnitCellModel mf(alumina(), fx, UnitCellControl());
+  std::vector<UnitCellSample> outf;
+  CHECK(mf.run(program("temperature", "K", true, 600.0, 293.15, 293.15), program("pressure", "Pa", false, 600.0, p, p), t, outf).empty());
+  CHECK_NEAR(outf[0].rho, hand_compaction(p * (1.0 - std::exp(-1.0))), 0.0, 2e-5);
+  CHECK(outf[0].rho < out[0].rho - 1e-4);
+}
+
+void test_pressureless_below_activation_stays_green()
+{
+  UnitCellModel m(alumina(), UnitCellEffects(), UnitCellControl());
+  std::vector<double> t(2, 0.0);
+  t[1] = 3000.0;
+  std::vector<UnitCellSample> out;
+  CHECK(m.run(program("temperature", "K", true, 3000.0, 293.15, 1100.0), program("pressure", "Pa", false, 3000.0, 0, 0), t, out).empty());
+  CHECK(out[1].rho == RHO_G);
+  CHECK_CLOSE(out[1].T, 1100.0, 1e-14);
+}
+
+void test_lag_and_grain_samples()
+{
+  UnitCellEffects fx;
+  fx.lag_time = 120.0;
+  fx.grain_growth = true;
+  GrainGrowth g = {3.0, 1e-18, 0.0, 1e-6, 1.0};    // Q = 0: G^3 = G0^3 + k0 t
+  fx.grain = g;
+  UnitCellModel m(alumina(), fx, UnitCellControl());
+  std::vector<double> t(1, 1000.0);
+  std::vector<UnitCellSample> out;
+  CHECK(m.run(program("temperature", "K", true, 1000.0, 300.0, 300.0), program("pressure", "Pa", false, 1000.0, 0, 0), t, out).empty());
+  CHECK_CLOSE(out[0].G, std::cbrt(1e-18 + 1e-18 * 1000.0), 1e-10);
+  CHECK_CLOSE(out[0].T, 300.0, 1e-14);
+  std::vector<UnitCellSample> out2;
+  CHECK(m.run(program("temperature", "K", true, 1000.0, 300.0, 1300.0), program("pressure", "Pa", false, 1000.0, 0, 0), t, out2).empty());
+  const double b = 1.0;   // K/s: lag b tau (1 - exp(-t/tau)) behind
+  CHECK_CLOSE(out2[0].T, 1300.0 - b * 120.0 * (1.0 - std::exp(-1000.0 / 120.0)), 1e-10);
+}
+
+void test_checks()
+{
+  UnitCellSystem s = alumina();
+  s.pairs[0].share = 0.5;
+  CHECK_CONTAINS(UnitCellModel(s, UnitCellEffects(), UnitCellControl()).check(), "shares do not sum to 1");
+  s = alumina();
+  s.green_density = 1.2;
+  CHECK_CONTAINS(UnitCellModel(s, UnitCellEffects(), UnitCellControl()).check(), "green_density");
+  UnitCellEffects fx;
+  fx.lag_time = -1.0;
+  CHECK_CONTAINS(UnitCellModel(alumina(), fx, UnitCellControl()).check(), "thermal_lag");
+}
+
+}  // namespace
+
+int main()
+{
+  test_elastic_compaction_by_hand();
+  test_pressureless_below_activation_stays_green();
+  test_lag_and_grain_samples();
+  test_checks();
+  return check::report("test_unit_cell_model");
+}
