@@ -58,6 +58,10 @@ def test_loop_noise_only_finds_no_effect(tmp_path):
     r = synthetic_loop(tmp_path, {}, max_effects=1, seed=2)
     assert r.chosen == [] and r.confidence[0].startswith("no effect found"), r.confidence
     assert r.final is r.baseline
+    # the calibration recovers the truth of the synthetic curves (the table's dH, green density 0.587)
+    v, se = r.baseline.values, r.baseline.stderr_widened
+    assert abs(v["dH_gb_11"] - 389e3) <= 3 * se["dH_gb_11"] and se["dH_gb_11"] < 0.1 * 389e3, (v, se)
+    assert abs(v["green_density"] - 0.587) <= max(3 * se["green_density"], 0.003), (v, se)
     assert r.diagnostics_before["per_curve"].rmse.max() < 1.5 * NOISE
     path = write_report(r, tmp_path / "report")
     assert "**No effect found**" in path.read_text()
