@@ -80,3 +80,17 @@ def test_loop_on_shared_alumina_cli(tmp_path, capsys):
     t = pd.read_csv(out / "before_after.csv")
     assert set(t.role) == {"fitted", "held-out"} and (t.rmse_after <= t.rmse_before + 1e-3).all()
     assert len(ds.curves) == 3
+
+
+def test_loop_paper_case_mixed_pair(tmp_path):
+    """The paper's case: the mixed pair NiAl-Al2O3 (dH_gb_12, delta*D0gb_12) and the green density
+    calibrated on the cycle's 1400 C curve predict its 1350 and 1300 C curves (30 MPa, 30 min)."""
+    import pandas as pd
+    out = tmp_path / "paper"
+    assert cli(["loop", str(REPO / "examples/measured/nial_al2o3_paper/dataset.toml"), "--out", str(out),
+                "--fit", "1400C", "--validate", "1350C,1300C", "--max-nfev", "40", "--max-effects", "1"]) == 0
+    text = (out / "report.md").read_text()
+    assert "dH_gb_12" in text and "log10_dD0_ref_12" in text and "die_friction" in text   # pressed: Janssen tried
+    t = pd.read_csv(out / "before_after.csv").set_index("curve")
+    assert t.loc["1400C", "rmse_before"] < 0.03
+    assert t.loc["1350C", "rmse_before"] < 0.03 and t.loc["1300C", "rmse_before"] < 0.05

@@ -123,8 +123,9 @@ def write_report(result, out_dir, extra_sections: list[str] | None = None) -> Pa
          f"Dataset `{ds.path}` ({ds.kind}; {ds.source}). Material table `{ds.material.name}`, types "
          f"{list(ds.types)}, mean diameter {list(ds.diameters_um)} µm, green density {ds.green_density}. "
          f"Noise σ = {result.sigma:g} ({'declared' if ds.noise else 'default, none declared'}).", "",
-         f"Fitted: {', '.join(result.fit_labels)}. Held out: {', '.join(result.validate_labels) or 'none'} "
-         f"(and each fitted heating rate in turn, leave-one-rate-out). T_ref = {result.T_ref_K:.0f} K. "
+         f"Fitted: {', '.join(result.fit_labels)}. Held out: {', '.join(result.validate_labels) or 'none'}"
+         + (" (and each fitted heating rate in turn, leave-one-rate-out)" if len(result.fit_labels) > 1 else "")
+         + f". T_ref = {result.T_ref_K:.0f} K. "
          f"Forward model: reduced. Run time {result.timing_s.get('loop', 0):.0f} s.", "",
          "## Result", ""]
     if result.chosen:
@@ -135,12 +136,14 @@ def write_report(result, out_dir, extra_sections: list[str] | None = None) -> Pa
     for name in result.chosen:
         e = effects[name]
         pars = ", ".join(f"{p} = {result.final.values[f'{name}{SEP}{p}']:.4g} {s['unit']}"
-                         for p, s in e.parameters.items())
+                         + ("" if p in e.fitted else " (kept, A62)") for p, s in e.parameters.items())
         L += [f"- **{name}** ({e.where}): {e.physics} Source: {e.source}. Fitted: {pars}."]
     L += ["", "## Before / after", "",
           "RMSE and max |Δρ_rel| of model − measured per curve, baseline (no effect) and after (chosen effects).", "",
           _md(table), "",
-          f"Leave-one-rate-out held-out RMSE over the fitted curves: before {result.heldout_rmse[result.baseline.model.label]:.4f}, "
+          ("Leave-one-rate-out held-out RMSE over the fitted curves" if len(result.fit_labels) > 1 else
+           "Held-out RMSE used for the choice (one fitted curve: the validation curves)")
+          + f": before {result.heldout_rmse[result.baseline.model.label]:.4f}, "
           f"after {result.heldout_rmse[result.final.model.label]:.4f}.", "",
           "![measured vs model](fig_curves.png)", "", "![residuals](fig_residuals.png)", "",
           "## Parameters", "", "Baseline:", "", _md(_param_rows(result.baseline)), "",
