@@ -48,9 +48,16 @@ def _dense_curves(result) -> pd.DataFrame:
     return pd.concat(out, ignore_index=True)
 
 
+def _x_axis(points) -> tuple:
+    """Temperature, unless a curve has a hold (then its points pile up at one temperature): time."""
+    held = any((np.diff(g.temperature_C.to_numpy()) <= 0).any() for _, g in points.groupby("curve"))
+    return ("time_s", 1 / 60.0, "time from the schedule's start [min]") if held else ("temperature_C", 1.0, "temperature [°C]")
+
+
 def _plot_curves(points, dense, path):
     plt = pyplot()
     labels = list(dict.fromkeys(points.curve))
+    x, f, xlabel = _x_axis(points)
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for ax, which in zip(axes, ("before", "after")):
@@ -58,10 +65,10 @@ def _plot_curves(points, dense, path):
             p = points[points.curve == label]
             d = dense[(dense.curve == label) & (dense.model == which)]
             role = p.role.iloc[0]
-            ax.plot(p.temperature_C, p.measured, "o" if role == "fitted" else "s", ms=3.5, color=colours[i % 10],
+            ax.plot(p[x] * f, p.measured, "o" if role == "fitted" else "s", ms=3.5, color=colours[i % 10],
                     mfc="none" if role != "fitted" else colours[i % 10], label=f"{label} measured ({role})")
-            ax.plot(d.temperature_C, d.relative_density, "-", color=colours[i % 10], lw=1.2)
-        ax.set_xlabel("temperature [°C]")
+            ax.plot(d[x] * f, d.relative_density, "-", color=colours[i % 10], lw=1.2)
+        ax.set_xlabel(xlabel)
         ax.set_title("baseline (no effect)" if which == "before" else "after (chosen effects)")
     axes[0].set_ylabel("relative density")
     axes[0].legend(fontsize=7)
@@ -70,13 +77,14 @@ def _plot_curves(points, dense, path):
 
 def _plot_residuals(points, sigma, path):
     plt = pyplot()
+    x, f, xlabel = _x_axis(points)
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.8), sharey=True)
     for ax, col, title in zip(axes, ("residual_before", "residual_after"), ("baseline", "after")):
         for label, g in points.groupby("curve", sort=False):
-            ax.plot(g.temperature_C, g[col], "o-", ms=3, lw=0.8, label=f"{label} ({g.role.iloc[0]})")
+            ax.plot(g[x] * f, g[col], "o-", ms=3, lw=0.8, label=f"{label} ({g.role.iloc[0]})")
         ax.axhspan(-sigma, sigma, color="0.85", zorder=0, label=f"±σ = {sigma:g}")
         ax.axhline(0, color="k", lw=0.6)
-        ax.set_xlabel("temperature [°C]")
+        ax.set_xlabel(xlabel)
         ax.set_title(f"residual model − measured, {title}")
     axes[0].set_ylabel("Δρ_rel")
     axes[0].legend(fontsize=7)
@@ -96,7 +104,9 @@ def _param_rows(fit) -> pd.DataFrame:
     rows = []
     for k in fit.result.var_names:
         se = (fit.stderr_widened or {}).get(k)
-        rows.append({"parameter": k, "value": fit.values[k], "1σ (covariance)": fit.stderr.get(k) or np.nan,
+        par = fit.result.params[k]
+        at = "lower" if np.isclose(par.value, par.min, rtol=1e-3) else "upper" if np.isclose(par.value, par.max, rtol=1e-3) else ""
+        rows.append({"parameter": k, "value": fit.values[k], "at bound": at or "-", "1σ (covariance)": fit.stderr.get(k) or np.nan,
                      "1σ widened (n/n_eff)": se if se is not None else np.nan,
                      **({"posterior median ± 1σ": "{:.4g} ± {:.2g}".format(*fit.posterior[k])} if fit.posterior else {})})
     return pd.DataFrame(rows)
@@ -111,7 +121,7 @@ def write_report(result, out_dir, extra_sections: list[str] | None = None) -> Pa
     dense = _dense_curves(result)
     dense.to_csv(out / "fig_curves.csv", index=False)
     _plot_curves(pts, dense, out / "fig_curves.png")
-    pts[["curve", "role", "temperature_C", "residual_before", "residual_after"]].to_csv(out / "fig_residuals.csv",
+    pts[["curve", "role", "time_s", "temperature_C", "residual_before", "residual_after"]].to_csv(out / "fig_residuals.csv",
                                                                                          index=False)
     _plot_residuals(pts, result.sigma, out / "fig_residuals.png")
     table = before_after_table(pts)
