@@ -113,6 +113,31 @@ class ReducedSystem:
             raise ValueError(f"green_coordination must be > 0, got {green_coordination!r}")
         return cls(table, types, tuple(d), tuple(f), float(green_density), Zg)
 
+    @classmethod
+    def from_specimen(cls, path, specimen) -> "ReducedSystem":
+        """The system of a generated specimen (folder of ``liggghts-sinter generate``): its types,
+        number-mean diameters and volume fractions from dense.data, green density and
+        coordination from checks.json (the same powder as the DEM forward model's)."""
+        folder = Path(specimen)
+        data, checks = folder / "dense.data", folder / "checks.json"
+        if not data.is_file() or not checks.is_file():
+            raise ValueError(f"specimen {folder}: needs dense.data and checks.json (liggghts-sinter generate)")
+        d_by_type: dict[int, list] = {}
+        section = ""
+        for line in data.read_text().splitlines():
+            words = line.split()
+            if words and words[0][0].isalpha():
+                section = words[0]
+            elif section == "Atoms" and len(words) >= 3:
+                d_by_type.setdefault(int(words[1]), []).append(float(words[2]))
+        import json
+        c = json.loads(checks.read_text())
+        types = sorted(d_by_type)
+        vol = np.array([np.sum(np.asarray(d_by_type[t]) ** 3) for t in types])
+        return cls.from_material_table(path, types=types, diameters_um=[np.mean(d_by_type[t]) * 1e6 for t in types],
+                                       volume_fractions=list(vol / vol.sum()), green_density=float(c["packing_fraction"]),
+                                       green_coordination=float(c["coordination"]))
+
     def surface_fractions(self) -> np.ndarray:
         x = np.asarray(self.volume_fractions) / np.asarray(self.diameters_m)
         return x / x.sum()

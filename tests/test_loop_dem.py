@@ -1,0 +1,67 @@
+"""liggghts_sinter.loop.dem: one short DEM run driven by a Schedule with every plugin effect on,
+checked against closed forms and independent numerics (thermal lag, grain growth, Janssen), and
+the input errors (no run)."""
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+
+from liggghts_sinter.loop.dem import effect_keywords, simulate_dem
+from liggghts_sinter.loop.schedule import Schedule
+
+from harness import REPO, liggghts_binary
+
+ALUMINA = REPO / "examples" / "materials" / "alumina.toml"
+RGAS = 8.314462618
+
+
+def test_effect_keywords_in_si():
+    kw = effect_keywords({"thermal_lag": {"tau_s": 30}, "grain_growth": {"n": 3, "log10_k0": 12, "Q": 5e5, "G0_um": 0.5,
+                                                                        "m": 1}, "die_friction": {"beta": 0.5}})
+    assert kw["temp"].split()[:3] == ["thermal_lag", "30", "grain_growth"]
+    n, k0, Q, G0, m = map(float, kw["temp"].split()[3:])
+    assert (n, Q, m) == (3, 5e5, 1) and k0 == pytest.approx(1e-6) and G0 == pytest.approx(0.5e-6)
+    assert kw["press"] == "die_friction 0.5"
+    assert effect_keywords(None) == {"temp": "", "press": ""}
+
+
+def test_bad_input_is_named(tmp_path):
+    with pytest.raises(ValueError, match="starts at 1000 degC"):
+        simulate_dem(Schedule.constant_rate(1000, 1100, 10), ALUMINA, tmp_path, out_dir=tmp_path)
+    with pytest.raises(ValueError, match="unknown effect 'creep'"):
+        simulate_dem(Schedule.constant_rate(20, 1100, 10), ALUMINA, tmp_path, effects={"creep": {}}, out_dir=tmp_path)
+    with pytest.raises(ValueError, match="no dense.data"):
+        simulate_dem(Schedule.constant_rate(20, 1100, 10), ALUMINA, tmp_path / "none", out_dir=tmp_path,
+                     liggghts=str(liggghts_binary()))
+
+
+@pytest.mark.slow
+def test_short_run_with_every_effect(tmp_path):
+    """320 alumina particles, 20 -> 960 degC at 20 K/min under 5 MPa (cold below 899 degC)."""
+    schedule = Schedule.constant_rate(20, 960, 20, pressure_MPa=5.0)
+    tau, beta = 120.0, 0.8
+    gg = {"n": 3.0, "log10_k0": 14.0, "Q": 400e3, "G0_um": 0.5, "m": 1.0}
+    curve = simulate_dem(schedule, ALUMINA, dict(scale=0.1, seed=2), params={"green_density": 0.6},
+                         effects={"thermal_lag": {"tau_s": tau}, "grain_growth": gg, "die_friction": {"beta": beta}},
+                         out_dir=tmp_path / "run", liggghts=str(liggghts_binary()))
+    assert curve.attrs["green_density"] == pytest.approx(0.6, abs=0.02)
+    assert curve["time_s"].iloc[-1] == pytest.approx(schedule.end_s, rel=1e-6)
+    t = curve["time_s"].to_numpy()
+    assert np.allclose(curve["temperature_C"], schedule.temperature_C(t), atol=1e-6)
+    # thermal lag: exact first-order response to a ramp of b = 20 K/min from T0 = 20 degC
+    b = 20 / 60
+    lagged = schedule.temperature_C(t) - b * tau * (1 - np.exp(-t / tau))
+    assert np.allclose(curve["specimen_C"], lagged, atol=1e-6)
+    # grain growth over the lagged temperature, integrated independently
+    k0 = 10 ** gg["log10_k0"] * 1e-18
+    T_of = lambda s: 273.15 + 20 + b * s - b * tau * (1 - math.exp(-s / tau))   # noqa: E731
+    integral, _ = quad(lambda s: math.exp(-gg["Q"] / (RGAS * T_of(s))), 0, t[-1], limit=200, epsabs=0, epsrel=1e-10)
+    G_end = ((gg["G0_um"] * 1e-6) ** 3 + k0 * integral) ** (1 / 3) * 1e6
+    assert G_end > gg["G0_um"] * 1.05                       # it grew: the check means something
+    assert curve["grain_size_um"].iloc[-1] == pytest.approx(G_end, rel=1e-6)
+    # die friction: the servo holds Janssen's mean pressure
+    assert curve["p_set_MPa"].iloc[-1] == pytest.approx(5.0 * (1 - math.exp(-beta)) / beta, rel=1e-12)
+    assert curve["p_zz_MPa"].iloc[-1] == pytest.approx(curve["p_set_MPa"].iloc[-1], rel=0.05)
+    assert curve["relative_density"].iloc[-1] > curve["relative_density"].iloc[0]
+    assert curve.attrs["quasi_static"], curve.attrs
