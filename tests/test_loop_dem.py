@@ -38,8 +38,10 @@ def test_bad_input_is_named(tmp_path):
 
 @pytest.mark.slow
 def test_short_run_with_every_effect(tmp_path):
-    """320 alumina particles, 20 -> 960 degC at 20 K/min under 5 MPa (cold below 899 degC)."""
-    schedule = Schedule.constant_rate(20, 960, 20, pressure_MPa=5.0)
+    """320 alumina particles: loading to 5 MPa in 5 min and 1 min hold at 20 degC (as the cycle's
+    stage 1), then 20 -> 960 degC at 20 K/min (cold below 899 degC)."""
+    t_heat = 940 / 20 * 60
+    schedule = Schedule([0, 360, 360 + t_heat], [20, 20, 960], pressure_points=[(0, 0), (300, 5), (360 + t_heat, 5)])
     tau, beta = 120.0, 0.8
     gg = {"n": 3.0, "log10_k0": 14.0, "Q": 400e3, "G0_um": 0.5, "m": 1.0}
     curve = simulate_dem(schedule, ALUMINA, dict(scale=0.1, seed=2), params={"green_density": 0.6},
@@ -49,19 +51,21 @@ def test_short_run_with_every_effect(tmp_path):
     assert curve["time_s"].iloc[-1] == pytest.approx(schedule.end_s, rel=1e-6)
     t = curve["time_s"].to_numpy()
     assert np.allclose(curve["temperature_C"], schedule.temperature_C(t), atol=1e-6)
-    # thermal lag: exact first-order response to a ramp of b = 20 K/min from T0 = 20 degC
+    # thermal lag: exact first-order response to a ramp of b = 20 K/min starting at 360 s
     b = 20 / 60
-    lagged = schedule.temperature_C(t) - b * tau * (1 - np.exp(-t / tau))
+    s = np.maximum(t - 360, 0)
+    lagged = schedule.temperature_C(t) - b * tau * (1 - np.exp(-s / tau))
     assert np.allclose(curve["specimen_C"], lagged, atol=1e-6)
     # grain growth over the lagged temperature, integrated independently
     k0 = 10 ** gg["log10_k0"] * 1e-18
-    T_of = lambda s: 273.15 + 20 + b * s - b * tau * (1 - math.exp(-s / tau))   # noqa: E731
-    integral, _ = quad(lambda s: math.exp(-gg["Q"] / (RGAS * T_of(s))), 0, t[-1], limit=200, epsabs=0, epsrel=1e-10)
+    T_of = lambda s: 273.15 + 20 + b * s - b * tau * (1 - math.exp(-s / tau))   # noqa: E731, s after 360 s
+    integral, _ = quad(lambda s: math.exp(-gg["Q"] / (RGAS * T_of(s))), 0, t[-1] - 360, limit=200, epsabs=0, epsrel=1e-10)
+    integral += 360 * math.exp(-gg["Q"] / (RGAS * 293.15))
     G_end = ((gg["G0_um"] * 1e-6) ** 3 + k0 * integral) ** (1 / 3) * 1e6
     assert G_end > gg["G0_um"] * 1.05                       # it grew: the check means something
     assert curve["grain_size_um"].iloc[-1] == pytest.approx(G_end, rel=1e-6)
     # die friction: the servo holds Janssen's mean pressure
-    assert curve["p_set_MPa"].iloc[-1] == pytest.approx(5.0 * (1 - math.exp(-beta)) / beta, rel=1e-12)
+    assert curve["p_set_MPa"].iloc[-1] == pytest.approx(5.0 * (1 - math.exp(-beta)) / beta, rel=1e-7)   # thermo: 8 digits
     assert curve["p_zz_MPa"].iloc[-1] == pytest.approx(curve["p_set_MPa"].iloc[-1], rel=0.05)
     assert curve["relative_density"].iloc[-1] > curve["relative_density"].iloc[0]
     assert curve.attrs["quasi_static"], curve.attrs

@@ -2,7 +2,7 @@
 :class:`~liggghts_sinter.loop.schedule.Schedule`, with the parameters as ``-var`` overrides of the
 material include and the candidate effects as keywords of fix sinter/temperature / sinter/press.
 Returns the curve (time_s, temperature_C, relative_density) with the quasi-static check in
-``attrs``: ``max_ke_el`` (kinetic / elastic energy over the run) and, with ``check_halving``, the
+``attrs``: ``max_ke_el`` (kinetic / elastic energy over the run after its first 5 %) and, with ``check_halving``, the
 change of the final rho_rel when the time scale is halved (the cycle's check: < 0.005)."""
 from __future__ import annotations
 
@@ -29,10 +29,12 @@ __all__ = ["simulate_dem", "effect_keywords", "QUASI_STATIC_KE_EL", "HALVING_TOL
 SCRIPT = resources.files("liggghts_sinter").joinpath("lammps/in.schedule")
 QUASI_STATIC_KE_EL = 0.05      # largest kinetic / elastic energy of a quasi-static run (A19)
 HALVING_TOLERANCE = 0.005      # halving the time scale may move the final rho_rel by less (A19)
-# the servo's pressure scale P at least that of the cycle's 30 MPa, whose loop gain is tested
-# (fix sinter/press tuning: g P / (M rate_max) long against the wave transit); a smaller P at
-# p = 0 rings
+# The servo as in the cycle: pressure scale P = the largest pressure, PI. Pressureless: P = the
+# cycle's 30 MPa (its tested loop gain; a small P rings) and no integral term (with a target of 0
+# it winds up on the thermal expansion and then dilates the specimen, measured: rho 0.60 -> 0.19)
 SERVO_PRESSURE_SCALE_MPA = 30.0
+# ke_el is undefined while nothing is loaded: the quasi-static check skips this first share of the run
+KE_EL_SKIP = 0.05
 # the specimen's radii are at room temperature (its data file, fix sinter/temperature reference
 # 20 degC); a schedule must start near it, or the first step expands every particle at once
 START_MAX_C = 50.0
@@ -54,10 +56,13 @@ def effect_keywords(effects: dict | None) -> dict:
     return {"temp": " ".join(temp), "press": " ".join(press)}
 
 
-def _specimen(specimen, material_toml, out: Path, params: dict, ranks: int, liggghts) -> tuple[Path, float]:
-    """(dense.data, green density) of an existing specimen folder or one generated from kwargs."""
+def _specimen(specimen, material_toml, out: Path, params: dict, ranks: int, liggghts,
+              mass_scale: float) -> tuple[Path, float]:
+    """(dense.data, green density) of an existing specimen folder or one generated from kwargs
+    (with the run's mass scale, as the cycle's specimens)."""
     if isinstance(specimen, dict):
         kw = dict(specimen)
+        kw.setdefault("mass_scale", mass_scale)
         if "green_density" in params:
             kw["phi"] = params["green_density"]
         folder = out / "specimen"
@@ -133,7 +138,7 @@ def simulate_dem(schedule: Schedule, material_toml, specimen, params: dict | Non
     out.mkdir(parents=True, exist_ok=True)
     params = dict(params or {})
     data, phi = _specimen(specimen, material_toml, out, check_params(params, [t.id for t in table.particle_types]),
-                          ranks, binary)
+                          ranks, binary, mass_scale)
     types = _types_of(data)
     params = check_params(params, types)
     matfile = out / "materials.in"
@@ -144,7 +149,8 @@ def simulate_dem(schedule: Schedule, material_toml, specimen, params: dict | Non
     variables = dict(specimen=data, out=out, matfile=matfile, T_program=programs["temperature"],
                      p_program=programs["pressure"], effects=out / "effects.in", time_scale=time_scale,
                      mass_scale=mass_scale, dt_real=dt_real, n_thermo=n_thermo,
-                     pscale=max(float(np.max(schedule.pressure_points[1])), SERVO_PRESSURE_SCALE_MPA) * 1e6,
+                     pscale=(SERVO_PRESSURE_SCALE_MPA if schedule.pressureless else float(np.max(schedule.pressure_points[1]))) * 1e6,
+                     servo_integral=0 if schedule.pressureless else 1,
                      lateral="free" if schedule.pressureless else "open")
     for key in pair_keys(types):
         i, j = int(key[0]), int(key[1])
@@ -154,7 +160,8 @@ def simulate_dem(schedule: Schedule, material_toml, specimen, params: dict | Non
     variables.update(servo or {})
     wall = _run(binary, out, variables, ranks, timeout)
     curve = _curve(out / "log.lammps")
-    curve.attrs.update(max_ke_el=float(curve["ke_el"].max()), green_density=phi, wall_s=wall)
+    settled = curve["time_s"] >= KE_EL_SKIP * schedule.end_s
+    curve.attrs.update(max_ke_el=float(curve["ke_el"][settled].max()), green_density=phi, wall_s=wall)
     curve.attrs["quasi_static"] = bool(curve.attrs["max_ke_el"] < QUASI_STATIC_KE_EL)
     if check_halving:
         half = out / "half_time_scale"
@@ -169,6 +176,6 @@ def simulate_dem(schedule: Schedule, material_toml, specimen, params: dict | Non
 def _curve(log: Path) -> pd.DataFrame:
     th = read_thermo(log).drop_duplicates("Step", keep="last")
     col = lambda name: th[name].to_numpy()   # noqa: E731
-    return pd.DataFrame({"time_s": col("v_time"), "temperature_C": col("v_Tf_C"), "relative_density": col("v_rho_rel"),
-                         "specimen_C": col("v_T_C"), "ke_el": col("v_ke_el"), "p_set_MPa": col("v_p_set") / 1e6,
-                         "p_zz_MPa": col("v_p_zz") / 1e6, "grain_size_um": col("v_G_um")})
+    return pd.DataFrame({"time_s": col("time"), "temperature_C": col("Tf_C"), "relative_density": col("rho_rel"),
+                         "specimen_C": col("T_C"), "ke_el": col("ke_el"), "p_set_MPa": col("p_set") / 1e6,
+                         "p_zz_MPa": col("p_zz") / 1e6, "grain_size_um": col("G_um")})
