@@ -137,3 +137,15 @@ def test_diagnose_noise_and_systematic():
     assert (bent["per_curve"].durbin_watson < 1.0).all() and (white["per_curve"].durbin_watson > 1.4).all()
     tilt = diagnose(residual_table(2e-5 * (T - 1250) + rng.normal(0, 0.004, 80), T), 0.004, 3)
     assert "trend against temperature_C" in tilt["verdict"]
+
+
+def test_dem_confirmation_refuses_what_the_specimen_cannot_be():
+    from liggghts_sinter.loop.confirm import check_dem_applicable
+    ds = load_dataset(ALUMINA_DS)                # 0.3 um alumina: not a Table 1 powder
+    with pytest.raises(ValueError, match="Table 1 sizes"):
+        check_dem_applicable(ds, ds.curves[0])
+    paper = load_dataset(REPO / "examples" / "measured" / "nial_al2o3_paper" / "dataset.toml")
+    check_dem_applicable(paper, paper.curve("1400C"))      # Table 1 composite from 20 C: accepted
+    paper.curves[0].schedule = ds.curves[0].schedule       # a schedule from 1000 C
+    with pytest.raises(ValueError, match="from room temperature"):
+        check_dem_applicable(paper, paper.curves[0])

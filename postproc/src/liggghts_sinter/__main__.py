@@ -327,6 +327,8 @@ def _loop_arguments(p: argparse.ArgumentParser) -> None:
                    help="also sample the final fit's posterior with emcee, STEPS steps (default 0: no)")
     p.add_argument("--dem-confirm", type=float, default=0.0, metavar="SCALE",
                    help="confirm the final fit with the DEM model on a reduced specimen of this scale (0: no)")
+    p.add_argument("--liggghts", metavar="PATH", help="LIGGGHTS binary for --dem-confirm (default: env LIGGGHTS_BIN, "
+                                                      "else liggghts on PATH)")
 
 
 def _loop(args) -> int:
@@ -342,7 +344,7 @@ def _loop(args) -> int:
         extra = []
         if args.dem_confirm > 0:
             from .loop.confirm import dem_confirm
-            extra = dem_confirm(res, args.dem_confirm, args.out)
+            extra = dem_confirm(res, args.dem_confirm, args.out, liggghts=args.liggghts)
         path = write_report(res, args.out, extra)
     except (ValueError, RuntimeError, OSError) as exc:
         return _fail(exc)

@@ -32,7 +32,11 @@ def check_dem_applicable(dataset, curve) -> None:
                          f"{curve.label!r} starts at {T0:g} degC")
 
 
-def dem_confirm(result, scale: float, out_dir, seed: int = 4, ranks: int = 1) -> list[str]:
+DEM_TIME_SCALE = 4000.0   # as the paper's-case curves (make_cycle_curves.sh): about 5 min a run on one core
+
+
+def dem_confirm(result, scale: float, out_dir, seed: int = 4, ranks: int = 1,
+                time_scale: float = DEM_TIME_SCALE, liggghts=None) -> list[str]:
     """Run the DEM model with ``result``'s final values on its first fitted curve; returns the
     report's markdown lines (RMSE of DEM and reduced model against the measured points)."""
     import time
@@ -47,7 +51,8 @@ def dem_confirm(result, scale: float, out_dir, seed: int = 4, ranks: int = 1) ->
     params = {k: v for k, v in fit.forward_params().items() if k != "green_density"}   # the specimen's own
     t0 = time.time()
     dem = simulate_dem(curve.schedule, ds.material, dict(scale=scale, seed=seed, mass_scale=1e10), params,
-                       forward or None, Path(out_dir) / "dem", ranks=ranks)
+                       forward or None, Path(out_dir) / "dem", ranks=ranks, time_scale=time_scale,
+                       liggghts=liggghts)
     dem = apply_measurement(dem, effects, float(curve.schedule.temperature_C(0.0)))
     wall = time.time() - t0
     t = curve.data.time_s.to_numpy()
@@ -57,7 +62,8 @@ def dem_confirm(result, scale: float, out_dir, seed: int = 4, ranks: int = 1) ->
     rms = lambda x: float(np.sqrt(np.mean(x ** 2)))
     dem[["time_s", "temperature_C", "relative_density"]].to_csv(Path(out_dir) / "dem_confirm.csv", index=False)
     return ["## DEM confirmation", "",
-            f"Curve {curve.label}, reduced specimen scale {scale} (seed {seed}), {ranks} rank(s), {wall:.0f} s; final "
+            f"Curve {curve.label}, reduced specimen scale {scale} (seed {seed}), {ranks} rank(s), time scale "
+            f"{time_scale:g}, {wall:.0f} s; final "
             f"parameters and effects ({', '.join(effects) or 'none'}), the specimen's own green density "
             f"({dem.attrs.get('green_density', float('nan')):.3f}).", "",
             "| model | RMSE vs measured | max \\|Δρ\\| |", "|---|---|---|",
