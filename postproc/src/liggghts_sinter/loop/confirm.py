@@ -50,6 +50,7 @@ def dem_confirm(result, scale: float, out_dir, seed: int = 4, ranks: int = 1,
     forward = {k: v for k, v in effects.items() if not effect_table()[k].is_measurement}
     params = {k: v for k, v in fit.forward_params().items() if k != "green_density"}   # the specimen's own
     t0 = time.time()
+    liggghts = str(Path(liggghts).resolve()) if liggghts else None     # the runs change folder
     dem = simulate_dem(curve.schedule, ds.material, dict(scale=scale, seed=seed, mass_scale=1e10), params,
                        forward or None, Path(out_dir) / "dem", ranks=ranks, time_scale=time_scale,
                        liggghts=liggghts)
