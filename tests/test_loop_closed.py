@@ -94,3 +94,23 @@ def test_loop_paper_case_mixed_pair(tmp_path):
     t = pd.read_csv(out / "before_after.csv").set_index("curve")
     assert t.loc["1400C", "rmse_before"] < 0.03
     assert t.loc["1350C", "rmse_before"] < 0.03 and t.loc["1300C", "rmse_before"] < 0.05
+
+
+@pytest.mark.slow
+def test_dem_confirmation_short(tmp_path):
+    """The DEM confirmation on its real path, short: a synthetic pressureless composite heated at
+    50 / 100 K/min to 1000 C, calibrated with the reduced model, confirmed by one DEM run of the
+    495-particle specimen; both models follow the same curve within 0.03."""
+    import re
+    from liggghts_sinter.loop.confirm import dem_confirm
+    from harness import liggghts_binary
+    ds = load_dataset(write_synthetic_dataset(tmp_path / "data", REPO / "examples/materials/nial_al2o3.toml",
+                                              types=(1, 2), diameters_um=(3.97, 2.48), rates=(50.0, 100.0),
+                                              T_start_C=20.0, T_end_C=1000.0, green_density=0.6, n_points=20,
+                                              end_density=None, noise=NOISE))
+    r = run_loop(ds, fit=["50"], validate=["100"], max_effects=0, max_nfev=20, log=lambda s: None)
+    lines = dem_confirm(r, 0.1, tmp_path / "out", liggghts=liggghts_binary())
+    text = "\n".join(lines)
+    dem_rmse = float(re.search(r"\| DEM \| ([0-9.]+) \|", text).group(1))
+    assert dem_rmse < 0.03, text
+    assert (tmp_path / "out" / "dem_confirm.csv").is_file()

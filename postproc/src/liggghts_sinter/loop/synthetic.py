@@ -41,7 +41,7 @@ def write_synthetic_dataset(out_dir, material, *, rates=(5.0, 10.0, 20.0), T_sta
                             n_points=30, end_density=0.90, dH_factor=1.0, seed=1) -> Path:
     """Write ``out_dir/dataset.toml`` and one CSV per heating rate. The truth: the material
     table's dH_gb (times ``dH_factor``) and the log10_dD0_ref at which the middle rate ends at
-    ``end_density`` without effects; then ``effects`` on (forward ones in the model, measurement
+    ``end_density`` without effects (None: the table's value); then ``effects`` on (forward ones in the model, measurement
     ones after it) and noise N(0, ``noise``) per point (seeded). Returns the description's path."""
     from .dataset import Dataset
     from .reduced import ReducedSystem, simulate_reduced
@@ -59,7 +59,8 @@ def write_synthetic_dataset(out_dir, material, *, rates=(5.0, 10.0, 20.0), T_sta
     truth[f"dH_gb_{pair}"] *= dH_factor
     mid = Schedule.constant_rate(T_start_C, T_end_C, sorted(rates)[len(rates) // 2])
     key = f"log10_dD0_ref_{pair}"
-    truth[key] = rate_for_density(system, mid, truth, key, end_density)
+    if end_density is not None:          # None: the material table's diffusion of the pair
+        truth[key] = rate_for_density(system, mid, truth, key, end_density)
     effects = effects or {}
     from .candidates import effect_table
     measurement = {k for k, e in effect_table().items() if e.is_measurement}
