@@ -219,7 +219,8 @@ private:
       const UnitCellPair &p = sys_.pairs[k];
       const ContactGeometry g = geometry(p, overlap(s, k, eps, passive));
       double *h = &h_out[k * N_HISTORY];
-      if (!passive[k]) advance_contact(h, p.code, p.constants, rates[k], cooling, g, dt);
+      // every step follows the last: a unit-cell contact never separates beyond the bond range
+      if (!passive[k]) advance_contact(h, p.code, p.constants, rates[k], cooling, g, dt, h[HIST_LAST_STEP] + 1.0);
       double kn;
       const double F = contact_force(h, p.constants, g, kn);
       const double Fs = contact_state(h) == SINTERING ? pair_driving_force(p.constants, g.reff, h[HIST_NECK]) : 0.0;

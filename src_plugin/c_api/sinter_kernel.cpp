@@ -4,6 +4,7 @@
    binary (CMake target sinter_kernel). Arrays are row-major doubles; SI units.
 ------------------------------------------------------------------------- */
 
+#include "input_bounds.h"
 #include "unit_cell_model.h"
 #include <cstdio>
 #include <cstring>
@@ -22,10 +23,10 @@ int fail(char *message, int len, const std::string &what)
   return 1;
 }
 
-std::string program(const char *quantity, const char *unit, bool positive, int n, const double *t, const double *x,
-                    PiecewiseLinearProgram &prog)
+std::string program(const char *quantity, const char *unit, bool positive, double max_value, int n, const double *t,
+                    const double *x, PiecewiseLinearProgram &prog)
 {
-  prog = PiecewiseLinearProgram(quantity, unit, positive);
+  prog = PiecewiseLinearProgram(quantity, unit, positive, max_value);
   for (int k = 0; k < n; ++k) {
     const std::string e = prog.add_point(t[k], x[k]);
     if (!e.empty()) return std::string(quantity) + " program: " + e;
@@ -51,9 +52,9 @@ int sinter_kernel_run(int n_T, const double *T_t, const double *T_K, int n_p, co
                       double green_density, double green_coordination, const double *effects, const double *control,
                       int n_times, const double *times, double *out, char *message, int message_len)
 {
-  PiecewiseLinearProgram Tp("temperature", "K", true), pp("pressure", "Pa", false);
-  std::string e = program("temperature", "K", true, n_T, T_t, T_K, Tp);
-  if (e.empty()) e = program("pressure", "Pa", false, n_p, p_t, p_Pa, pp);
+  PiecewiseLinearProgram Tp("temperature", "K", true, MAX_TEMPERATURE_K), pp("pressure", "Pa", false, MAX_PRESSURE_PA);
+  std::string e = program("temperature", "K", true, MAX_TEMPERATURE_K, n_T, T_t, T_K, Tp);
+  if (e.empty()) e = program("pressure", "Pa", false, MAX_PRESSURE_PA, n_p, p_t, p_Pa, pp);
   if (!e.empty()) return fail(message, message_len, e);
   UnitCellSystem sys;
   for (int k = 0; k < n_pairs; ++k) {
