@@ -30,7 +30,7 @@ UnitCellSystem alumina()
 
 PiecewiseLinearProgram program(const char *q, const char *unit, bool positive, double t1, double x0, double x1)
 {
-  PiecewiseLinearProgram p(q, unit, positive);
+  PiecewiseLinearProgram p(q, unit, positive, 1e12);   // no upper bound of interest here
   p.add_point(0.0, x0);
   p.add_point(t1, x1);
   return p;
