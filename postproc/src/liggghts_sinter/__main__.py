@@ -40,7 +40,18 @@ def _generate_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scale", type=float, default=1.0, help="fraction of the Table 1 particle counts (default 1)")
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--phi-loose", type=float, default=0.3, help="packing fraction of the loose packing")
-    p.add_argument("--phi", type=float, default=0.60, help="target packing fraction of the compaction")
+    p.add_argument("--phi", type=float, default=None,
+                   help="target packing fraction of the compaction (default 0.60); with --dense the densest it "
+                        "may get, which the box is designed for (default 0.74)")
+    p.add_argument("--dense", action="store_true",
+                   help="the densely packed specimen of Sec. 3.1 (A32): contract to --phi-start, then on in steps of "
+                        "0.005 until the frictionless packing jams (settled pressure >= --jam-pressure), one step back, relax")
+    from .specimen.generator import DENSE_PHI_START, JAM_PRESSURE
+    p.add_argument("--phi-start", type=float, default=DENSE_PHI_START,
+                   help=f"with --dense: packing fraction of the first contraction (default {DENSE_PHI_START}, random "
+                        "close packing of equal spheres, below the jamming point of any size mixture)")
+    p.add_argument("--jam-pressure", type=float, default=JAM_PRESSURE, metavar="PA",
+                   help=f"with --dense: settled virial pressure [Pa] that counts as jammed (default {JAM_PRESSURE:g})")
     from .specimen.box_safety import RHO_MAX
     p.add_argument("--rho-max", type=float, default=RHO_MAX,
                    help=f"densest relative density the specimen will be pressed to (default {RHO_MAX}: a hot-press "
@@ -72,7 +83,9 @@ def _generate(args) -> int:
         table1 = specimen.table1_phases(materials.load(args.materials))
         phases = specimen.select_phases(args.phases or [p["type"] for p in table1], dict(args.size_file), table1)
         res = specimen.generate(args.out, args.materials, phases, scale=args.scale, seed=args.seed,
-                                phi_loose=args.phi_loose, phi=args.phi, mass_scale=args.mass_scale,
+                                phi_loose=args.phi_loose, mass_scale=args.mass_scale,
+                                phi=args.phi if args.phi is not None else (specimen.DENSE_PHI_MAX if args.dense else 0.60),
+                                jam_pressure=args.jam_pressure if args.dense else 0.0, phi_start=args.phi_start,
                                 compact=args.compact, nprocs=args.np, ncell=args.ncell, gap=args.contact_gap,
                                 liggghts=args.liggghts, rho_max=args.rho_max)
     except (ValueError, RuntimeError, OSError) as exc:

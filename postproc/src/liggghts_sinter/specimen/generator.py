@@ -27,13 +27,18 @@ from . import box_safety
 from .packing import CONTACT_GAP, FABRIC_MIN, analyse_specimen, loose_packing
 from .sizes import format_statistics, generate_sizes, size_statistics, table1_phases, with_material_constants
 
-__all__ = ["GENERATE_SCRIPT", "DAMPING_STEPS", "VTOL", "rayleigh_time", "time_step", "make_loose",
+__all__ = ["GENERATE_SCRIPT", "DAMPING_STEPS", "VTOL", "JAM_DPHI", "JAM_PRESSURE", "DENSE_PHI_START", "DENSE_PHI_MAX", "rayleigh_time", "time_step", "make_loose",
            "liggghts_binary", "run_generate", "generate"]
 
 #: the LIGGGHTS input of the compaction, package data of liggghts_sinter
 GENERATE_SCRIPT = resources.files("liggghts_sinter") / "lammps" / "in.generate"
 DAMPING_STEPS = 200     # m(mean diameter) / gamma in time steps (fix viscous), see in.generate
 VTOL = 1e-4             # relaxation: r.m.s. velocity [m/s] at mass_scale 1 (/ sqrt(mass_scale))
+# the dense specimen (A32)
+JAM_DPHI = 0.005        # step of the packing fraction while densifying to the jam
+JAM_PRESSURE = 1e6      # settled virial pressure [Pa] that counts as jammed (1/30 of the cycle's 30 MPa)
+DENSE_PHI_START = 0.64  # first contraction: random close packing of equal spheres, below any mixture's jam
+DENSE_PHI_MAX = 0.74    # densest it may get (the box is designed for it): above polydisperse jamming
 
 
 def rayleigh_time(diameter: float, density: float, E: float, nu: float) -> float:
@@ -122,7 +127,8 @@ def run_generate(out_dir, matfile, liggghts=None, phi: float = 0.60, nprocs: int
 def generate(out_dir, materials, phases=None, scale: float = 1.0, seed: int = 1, phi_loose: float = 0.3,
              phi: float = 0.60, mass_scale: float = 1.0, compact: bool = True, nprocs: int = 1,
              ncell: int = 3, gap: float = CONTACT_GAP, variables: dict | None = None, log=print,
-             liggghts=None, rho_max: float = box_safety.RHO_MAX) -> dict:
+             liggghts=None, rho_max: float = box_safety.RHO_MAX, jam_pressure: float = 0.0,
+             phi_start: float = DENSE_PHI_START) -> dict:
     """The procedure of Sec. 3.1 for the material table ``materials`` (a TOML file, e.g.
     examples/materials/nial_al2o3.toml): sizes and loose packing (:func:`make_loose`), then with
     ``compact`` the LIGGGHTS compaction (:func:`run_generate` with the table's include, written to
@@ -130,6 +136,10 @@ def generate(out_dir, materials, phases=None, scale: float = 1.0, seed: int = 1,
     ``phases``: default the Table 1 phases of the table (:func:`table1_phases`); given phases take
     their type numbers and constants from the table by name. The data file has the table's atom
     types. The box stays larger than its largest particles when pressed to ``rho_max`` (A25-A27).
+    ``jam_pressure`` > 0: the dense specimen of Sec. 3.1 (A32): the contraction goes to ``phi_start``,
+    then on in steps of JAM_DPHI until the frictionless packing jams (its settled virial pressure
+    reaches ``jam_pressure``) or ``phi`` is reached; the jammed structure is dilated back by one
+    step and relaxed stress-free. The box is designed for ``phi`` (the densest it may get).
     Writes out_dir/checks.json and returns its content (statistics, timings, checks, ``ok``, and
     ``periodic_images``: box shape and caps)."""
     out = Path(out_dir)
@@ -153,15 +163,28 @@ def generate(out_dir, materials, phases=None, scale: float = 1.0, seed: int = 1,
         t1 = time.perf_counter()
         matfile = out.resolve() / "materials.in"
         material_tables.write_include(materials, matfile)
-        v = dict(dt=loose["dt"], gamma=loose["gamma"], vtol=loose["vtol"], **(variables or {}))
-        proc = run_generate(out, matfile, liggghts, phi, nprocs, v)
+        v = dict(dt=loose["dt"], gamma=loose["gamma"], vtol=loose["vtol"])
+        phi_compact = phi
+        if jam_pressure > 0:
+            if not 0 < phi_start < phi:
+                raise ValueError(f"phi_start {phi_start} must be in (0, phi = {phi})")
+            phi_compact = phi_start
+            v.update(pjam=jam_pressure, dphi=JAM_DPHI, nsteps_max=max(1, math.ceil((phi - phi_start) / JAM_DPHI - 1e-9)))
+        v.update(variables or {})
+        proc = run_generate(out, matfile, liggghts, phi_compact, nprocs, v)
         res["time_compact_s"] = time.perf_counter() - t1
         res["relaxed"] = "WARNING: not relaxed" not in proc.stdout
         checks = analyse_specimen(out / "dense.dump", read_data_box(out / "dense.data"), ncell=ncell, gap=gap)
         res.update(checks)
         res["atoms_lost"] = len(loose["sizes"]) - checks["atoms"]
-        ok = (res["relaxed"] and res["isotropic"] and res["uniform"] and res["atoms_lost"] == 0
-              and abs(checks["packing_fraction"] - phi) <= 0.02)
+        if jam_pressure > 0:
+            jam = [ln for ln in proc.stdout.splitlines() if ln.startswith("jammed:")]
+            res["jammed_at"] = float(jam[-1].split()[3]) if jam else None
+            res["jam_pressure"] = jam_pressure
+            on_target = phi_start - 0.005 <= checks["packing_fraction"] <= phi + 0.005
+        else:
+            on_target = abs(checks["packing_fraction"] - phi) <= 0.02
+        ok = (res["relaxed"] and res["isotropic"] and res["uniform"] and res["atoms_lost"] == 0 and on_target)
         log(f"compaction ({nprocs} rank(s)): {res['time_compact_s']:.1f} s, relaxed: {res['relaxed']}, "
             f"packing fraction {checks['packing_fraction']:.4f} (target {phi}), atoms lost {res['atoms_lost']}")
         log(f"isotropy: fabric ratio {checks['fabric_ratio']:.3f} over {checks['contacts']} contacts "
