@@ -185,6 +185,8 @@ def test_press_in_process_units_follows_the_temperature_clock(tmp_path):
     ("fix press all sinter/press start 0 ramp 1 time 1 hold stage 2 rate_max 1e3", ["hold stage K needs a schedule"]),
     ("fix press all sinter/press units bar start 0 ramp 1 time 1 rate_max 1e3", ["units must be si or process", "'bar'"]),
     ("fix press all sinter/press units process file pfile.txt rate_max 1e3", ["pfile.txt line 2", "'time_min p_MPa'"]),
+    ("fix press all sinter/press start 0 ramp 1 time 1 rate_max 1e3 die_friction -0.5",
+     ["die_friction beta", "must be in [0, 100]", "got -0.5"]),
 ])
 def test_press_process_input_errors(tmp_path, line, words):
     (tmp_path / "pfile.txt").write_text("0 0\n1 30 MPa\n")

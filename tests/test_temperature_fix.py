@@ -419,6 +419,10 @@ ERRORS = [
          ["mass_scale density must be > 0", "got 0"]),
     case("timestep-negative", "start 293.15 hold 10 timestep -1", ["timestep must be > 0"]),
     case("hold-stage-without-clock", "start 293.15 hold 10 hold stage 2", ["hold stage K needs a schedule"]),
+    case("thermal-lag-0", "start 293.15 hold 10 thermal_lag 0", ["thermal_lag tau", "must be > 0", "got 0"]),
+    case("grain-growth-too-few", "start 293.15 hold 10 grain_growth 3 1e-18 5e5", ["syntax is 'grain_growth n k0 Q G0 m'"]),
+    case("grain-growth-bad-n", "start 293.15 hold 10 grain_growth 0.5 1e-18 5e5 1e-6 1", ["grain_growth n", "[1, 10]"]),
+    case("grain-growth-G0-0", "start 293.15 hold 10 grain_growth 3 1e-18 5e5 0 1", ["grain_growth G0", "(0, 1e-2)"]),
 ]
 
 
