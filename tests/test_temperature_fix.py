@@ -164,6 +164,33 @@ def test_restart_continues_program_and_radii(tmp_path, n1):
     assert f_cont[min(f_cont)].radius[1] / ATOMS[0][2] - 1 > 5e-4          # it did expand
 
 
+def test_thermal_lag_and_grain_growth_by_hand_and_across_a_restart(tmp_path):
+    """Specimen T: the exact first-order response to the 0.5 K/s ramp; grain size: an independent
+    quadrature of G^3 - G0^3 = k0 int exp(-Q/RT) dt over it; both carried by the restart file."""
+    from scipy.integrate import quad
+    dt, n1, n2, tau = 0.1, 1234, 500, 40.0
+    n, k0, Q, G0 = 3.0, 3e-12, 5e4, 1e-6      # G about doubles in the 173 s
+    prog = f"{PROGRAM} thermal_lag {tau} grain_growth {n} {k0} {Q} {G0} 1"
+    first = common() + f"fix temp all sinter/temperature {prog}\n" + outputs(dt=dt, n=14)
+    whole = run_liggghts(first + f"run {n1 + n2}\n", tmp_path / "whole")
+    run_liggghts(first + f"run {n1}\nwrite_restart state.restart\n", tmp_path / "split")
+    cont = run_liggghts(restart_script(prog, dt, n2).replace(outputs(dt=dt, dump=10), outputs(dt=dt, dump=10, n=14)),
+                        tmp_path / "split")
+    ref = whole.thermo[0].set_index("Step")
+    t = ref.index.to_numpy() * dt
+    b = 0.5
+    np.testing.assert_allclose(ref["temp[13]"], 293.15 + b * t, rtol=0, atol=1e-9)        # the program
+    np.testing.assert_allclose(ref["temp"], 293.15 + b * t - b * tau * (1 - np.exp(-t / tau)), rtol=0, atol=1e-7)
+    T_of = lambda x: 293.15 + b * x - b * tau * (1 - math.exp(-x / tau))   # noqa: E731
+    I, _ = quad(lambda x: math.exp(-Q / (8.314462618 * T_of(x))), 0, t[-1], epsabs=0, epsrel=1e-11, limit=200)
+    G_end = (G0 ** 3 + k0 * I) ** (1 / 3)
+    assert G_end > 1.5 * G0                                     # it grew
+    assert ref["temp[14]"].iloc[-1] == pytest.approx(G_end, rel=1e-7)
+    th = cont.thermo[0].set_index("Step")
+    np.testing.assert_allclose(th["temp"], ref.loc[th.index, "temp"], rtol=1e-13, atol=0)
+    np.testing.assert_allclose(th["temp[14]"], ref.loc[th.index, "temp[14]"], rtol=1e-12, atol=0)
+
+
 def test_restart_with_changed_program_warns_and_keeps_time(tmp_path):
     dt, n1 = 0.1, 1000
     run_liggghts(common() + f"fix temp all sinter/temperature {PROGRAM}\n" + outputs(dt=dt)
