@@ -41,14 +41,14 @@ FixSinterTemperature::FixSinterTemperature(LAMMPS *lmp, int narg, char **arg) :
   const int ntypes = atom->ntypes;
   alpha_.assign(ntypes + 1, 0.0);
   int iarg = LIGGGHTS_SINTER::parse_program(error, FIXNAME, 3, narg, arg, program_, true);
-  double hot = 1.0, cold = 0.0, dt_real = 0.0;
+  double base = 1.0, cold = 0.0, hot = 0.0, dt_real = 0.0;
   while (iarg < narg) {
     const char *kw = arg[iarg];
     if (strcmp(kw, "time_scale") == 0 && iarg + 1 < narg) {
-      hot = positive(arg[iarg + 1], "time_scale");
+      base = positive(arg[iarg + 1], "time_scale");
       iarg += 2;
-      if (iarg + 1 < narg && strcmp(arg[iarg], "cold") == 0) {
-        cold = positive(arg[iarg + 1], "time_scale cold");
+      while (iarg + 1 < narg && (strcmp(arg[iarg], "cold") == 0 || strcmp(arg[iarg], "hot") == 0)) {
+        (arg[iarg][0] == 'c' ? cold : hot) = positive(arg[iarg + 1], arg[iarg][0] == 'c' ? "time_scale cold" : "time_scale hot");
         iarg += 2;
       }
     } else if (strcmp(kw, "mass_scale") == 0) {
@@ -93,8 +93,10 @@ FixSinterTemperature::FixSinterTemperature(LAMMPS *lmp, int narg, char **arg) :
       error->all(FLERR, msg);
     }
   }
-  // cold scale only with an activation temperature to tell cold from hot segments (A29)
-  map_.build(program_, hot, cold > 0.0 ? cold : hot, cold > 0.0 ? lowest_activation_temperature() : 0.0);
+  // cold and hot scales only with an activation temperature to tell cold from hot segments (A29, A65)
+  const bool split = cold > 0.0 || hot > 0.0;
+  map_.build(program_, base, cold > 0.0 ? cold : base, split ? lowest_activation_temperature() : 0.0,
+             hot > 0.0 ? hot : base);
   if (dt_real > 0.0) {            // the real-mass step; masses M times larger -> step sqrt(M) longer
     update->dt = dt_real * std::sqrt(mass_scale_ > 0.0 ? mass_scale_ : 1.0);
     update->timestep_set = true;
@@ -138,7 +140,7 @@ double FixSinterTemperature::lowest_activation_temperature() const
 {
   Fix *f = modify->find_fix_property("sinterActivationTemperature", "property/global", "peratomtypepair", 0, 0, style, false);
   if (!f)
-    error->all(FLERR, "fix sinter/temperature: time_scale ... cold needs the activation temperatures (fix property/global "
+    error->all(FLERR, "fix sinter/temperature: time_scale ... cold/hot needs the activation temperatures (fix property/global "
                       "sinterActivationTemperature peratomtypepair ..., defined before this fix) to find T_on");
   FixPropertyGlobal *p = static_cast<FixPropertyGlobal *>(f);
   double T_on = p->compute_array(0, 0);

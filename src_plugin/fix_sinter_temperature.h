@@ -8,16 +8,17 @@
      PATH    = text file of "time_s T_K" (si) or "time_min T_C" (process) lines, # comments,
                time 0 first
    KEYWORD = expansion a1 .. aN | reference Tref
-           | time_scale S [cold Sc] | mass_scale M density rho1 .. rhoN | timestep DT
+           | time_scale S [cold Sc] [hot Sh] | mass_scale M density rho1 .. rhoN | timestep DT
 
    Prescribes the uniform temperature T(t) (piecewise_program.h; syntax: program_args.h), which the
    sinter contact model reads every step, and, with `expansion`, scales every
    particle radius as r = r_ref (1 + alpha_type (T - Tref)) keeping its mass
    (density adjusted). r_ref is stored per atom (restart-safe); radii in the
    data file are taken to be at Tref (default 293.15 K).
-   The program is in process time t. time_scale S (A28, A29): simulated time = t / S, and t / Sc
+   The program is in process time t. time_scale S (A28, A29, A65): simulated time = t / S, t / Sc
    in heating ramps at or below T_on (the lowest sinterActivationTemperature over the type
-   pairs) and in cooling ramps (SinterLaw::ProcessClock); the contact model multiplies its
+   pairs) and in cooling ramps, t / Sh where contacts sinter (heating above T_on, holds at or
+   above T_on; default Sh = S) (SinterLaw::ProcessClock); the contact model multiplies its
    mobility by the current scale (time_scale()), so diffusion runs S times faster.
    mass_scale M density rho1 .. rhoN (A30): rmass = M rho_type 4/3 pi r_ref^3, set at every run's
    init (idempotent, so restarts and mass-scaled data files are not scaled twice).

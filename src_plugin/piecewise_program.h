@@ -151,21 +151,23 @@ struct ProgramClock {
 };
 
 
-// Simulated time tau -> process time t of a temperature schedule (A28, A29): t advances `hot`
-// process seconds per simulated second, and `cold` in the segments with no time-dependent
-// physics: heating ramps at or below T_on (the lowest activation temperature; none sinters) and
-// cooling ramps (every contact is elastic, A13). Holds run at `hot` (the pressure program loads
-// and unloads in them). A heating ramp across T_on is split there into a cold and a hot piece of
-// the same stage. Stage k = segment k of the schedule as written; n_stages()+1 after the end.
+// Simulated time tau -> process time t of a temperature schedule (A28, A29, A65): t advances `base`
+// process seconds per simulated second, `cold` in the segments with no time-dependent physics:
+// heating ramps at or below T_on (the lowest activation temperature; none sinters) and cooling
+// ramps (every contact is elastic, A13), and `hot` where contacts sinter: heating ramps above T_on
+// and holds at or above T_on (the densification is viscous there, A65). Holds below T_on run at
+// `base` (the pressure program loads and unloads in them). A heating ramp across T_on is split
+// there into a cold and a hot piece of the same stage. Stage k = segment k of the schedule as
+// written; n_stages()+1 after the end.
 class ProcessClock {
 public:
   ProcessClock() : identity_(true), n_stages_(0) {}
 
-  // from a finished program (>= 1 segment); no T_on (T_on <= 0): every segment at `hot`
-  void build(const PiecewiseLinearProgram &program, double hot, double cold, double T_on)
+  // from a finished program (>= 1 segment); no T_on (T_on <= 0): every segment at `base`
+  void build(const PiecewiseLinearProgram &program, double base, double cold, double T_on, double hot)
   {
     pieces_.clear();
-    identity_ = hot == 1.0 && cold == 1.0;   // unscaled: process time = simulated time, exactly
+    identity_ = base == 1.0 && cold == 1.0 && hot == 1.0;   // unscaled: process time = simulated time, exactly
     double tau = 0.0;
     for (int k = 1; k <= program.n_segments(); ++k) {
       const double t0 = program.segment_start_time(k), t1 = program.segment_end_time(k);
@@ -174,9 +176,11 @@ public:
         const double ts = t0 + (T_on - x0) / (x1 - x0) * (t1 - t0);
         add(tau, t0, ts, cold, k);
         add(tau, ts, t1, hot, k);
+      } else if (x1 < x0 || (x1 > x0 && T_on > 0.0 && x1 <= T_on)) {
+        add(tau, t0, t1, cold, k);
       } else {
-        const bool is_cold = x1 < x0 || (x1 > x0 && T_on > 0.0 && x1 <= T_on);
-        add(tau, t0, t1, is_cold ? cold : hot, k);
+        const bool sinters = T_on > 0.0 && (x1 > x0 || x0 >= T_on);   // a ramp above T_on, a hot hold
+        add(tau, t0, t1, sinters ? hot : base, k);
       }
     }
     n_stages_ = program.n_segments();

@@ -286,6 +286,33 @@ def test_time_map_cold_hot_split_at_T_on(tmp_path):
     np.testing.assert_allclose(th["temp[10]"][inside], tau[inside] / 2.1939, rtol=1e-12)
 
 
+# the same schedule with a hot scale (A65): where contacts sinter (the heating ramp above T_on and
+# the hold at 1100 degC) the time runs at Sh = 4000; the room-temperature holds stay at S = 1000
+HOT = SCALED + " hot 4000"
+#   hold 60 s: 0.06 | cold ramp 1989 s / 1e4: 0.1989 | hot ramp 1251 s / 4000: 0.31275 |
+#   hot hold 300 s / 4000: 0.075 | cooling 3240 s / 1e4: 0.324 | hold 60 s / 1000: 0.06
+SIM_BREAKS_HOT = list(np.cumsum([0, 0.06, 0.1989, 0.31275, 0.075, 0.324, 0.06]))
+SCALES_HOT = [1000, 10000, 4000, 4000, 10000, 1000]
+
+
+def test_time_map_hot_scale_where_contacts_sinter(tmp_path):
+    dt = 1e-3
+    run = run_liggghts(common() + f"fix temp all sinter/temperature {HOT}\n"
+                       + outputs(dt=dt, n=12) + "run 1100\n", tmp_path)
+    th = run.thermo[0].set_index("Step")
+    tau = th.index.to_numpy() * dt
+    inside = tau <= SIM_BREAKS_HOT[-1]
+    t_hand = np.interp(tau, SIM_BREAKS_HOT, PROCESS_BREAKS)
+    np.testing.assert_allclose(th["temp[6]"][inside], t_hand[inside], rtol=1e-12, atol=1e-9)
+    piece = np.searchsorted(SIM_BREAKS_HOT, tau, side="right") - 1
+    ok = inside & (np.abs(tau[:, None] - np.array(SIM_BREAKS_HOT)[None, :]).min(axis=1) > 1e-9)
+    np.testing.assert_array_equal(th["temp[11]"][ok], np.array(SCALES_HOT)[np.minimum(piece, 5)][ok])
+    # 1030.65 steps to the end: the final stage's end step ceil(1030.65 - 0.5) = 1031
+    assert (th["temp[12]"] == 1031).all()
+    # the hot hold starts at 0.57165 s simulated = 3300 s process and runs at 4000
+    assert th.loc[600, "temp[6]"] == pytest.approx(3300 + (0.6 - 0.57165) * 4000, rel=1e-12)
+
+
 def test_runs_of_steps_left_end_on_the_stage_ends(tmp_path):
     """`run ${n}` with n = f_ID[9] between runs: each run ends on the stage's last step, and the
     thermo at a run's start shows the stage it begins (as the cycle script's stage column)."""
@@ -408,8 +435,11 @@ ERRORS = [
     case("time-scale-0", "start 293.15 hold 10 time_scale 0", ["time_scale must be > 0", "got 0"]),
     case("time-scale-negative", "start 293.15 hold 10 time_scale -5", ["time_scale must be > 0", "got -5"]),
     case("cold-scale-0", "start 293.15 hold 10 time_scale 10 cold 0", ["time_scale cold must be > 0"]),
+    case("hot-scale-0", "start 293.15 hold 10 time_scale 10 hot -1", ["time_scale hot must be > 0"]),
     case("cold-without-T_on", "UNFIX start 293.15 hold 10 time_scale 10 cold 100",
-         ["cold needs the activation temperatures", "sinterActivationTemperature"]),
+         ["cold/hot needs the activation temperatures", "sinterActivationTemperature"]),
+    case("hot-without-T_on", "UNFIX start 293.15 hold 10 time_scale 10 hot 100",
+         ["cold/hot needs the activation temperatures", "sinterActivationTemperature"]),
     case("mass-scale-0", "start 293.15 hold 10 mass_scale 0 density 1 1 1", ["mass_scale must be > 0"]),
     case("mass-scale-no-density", "start 293.15 hold 10 mass_scale 10 5910 3970 0",
          ["syntax is 'mass_scale M density rho1 .. rho3'"]),
