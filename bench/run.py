@@ -175,8 +175,10 @@ def cost_run(binary: Path, nprocs: int, work: Path, pressed: Path, matfile: Path
                                      "-var", "n", str(n), "-var", "warm", str(warm),
                                      "-echo", "none", "-log", "none"]
     stdout, wall, rss = run_measured(cmd, work)
-    measured = loops(stdout)[-1]
-    measured["us_per_particle_step"] = 1e6 * measured["seconds"] / (measured["steps"] * measured["atoms"])
+    measured = loops(stdout)[1]          # [0] the warm-up, [2] the census of the state reached
+    per = 1e6 / (measured["steps"] * measured["atoms"])
+    measured["us_per_particle_step"] = per * measured["seconds"]
+    measured["pair_us_per_particle_step"] = per * measured["seconds"] * measured.get("pair_pct", 0.0) / 100
     measured["peak_rss_kb"] = rss
     census = re.search(r"contacts (\S+) sintering (\S+) bonds (\S+)", stdout)
     if census:
@@ -268,7 +270,8 @@ def main() -> None:
            "machine": f"{platform.node()} {platform.processor() or platform.machine()}, {os.cpu_count()} cores",
            "cpu": next((l.split(":", 1)[1].strip() for l in Path("/proc/cpuinfo").read_text().splitlines()
                         if l.startswith("model name")), "?"),
-           "quick": a.quick, "np": a.np, "repeats": a.repeats, "steps": n, "goals": GOALS}
+           "quick": a.quick, "np": a.np, "repeats": a.repeats, "steps": n, "goals": GOALS,
+           "load_average_start": os.getloadavg()[0]}
     out = []
 
     # 1. law cost per state against stock Hertz
@@ -280,17 +283,19 @@ def main() -> None:
         for s in STATES:
             cases[f"main {s}"] = lambda s=s: cost_run(a.main_bin, a.np, a.work, pressed, matfile, "sinter", s, n, warm)
     g1 = interleaved(cases, a.repeats)
-    h = g1["hertz"]["us_per_particle_step"]
+    h, hp = g1["hertz"]["us_per_particle_step"], g1["hertz"]["pair_us_per_particle_step"]
     rows = []
     for name, m in g1.items():
-        ratio = m["us_per_particle_step"] / h
+        ratio, pair_ratio = m["us_per_particle_step"] / h, m["pair_us_per_particle_step"] / hp
         goal = f"<= {GOALS['law_cost']}" if name.startswith("sinter") else ""
-        rows.append([name, m["us_per_particle_step"], ratio, goal,
-                     verdict(ratio, GOALS["law_cost"]) if goal else "", m.get("pair_pct", "")])
-        m["ratio_to_hertz"] = ratio
+        rows.append([name, m["pair_us_per_particle_step"], pair_ratio, goal,
+                     verdict(pair_ratio, GOALS["law_cost"]) if goal else "", m["us_per_particle_step"], ratio,
+                     m.get("neighbor_builds", ""), m.get("contacts", ""), m.get("bonds", "")])
+        m["ratio_to_hertz"], m["pair_ratio_to_hertz"] = ratio, pair_ratio
     res["law_cost"] = g1
     out.append(table(f"1. Law cost per particle-step, {g1['hertz']['atoms']:.0f} particles, {n} steps, {a.np} ranks "
-                     f"(median of {a.repeats})", ["case", "us/particle-step", "x hertz", "goal", "", "pair %"], rows))
+                     f"(median of {a.repeats})", ["case", "pair us/particle-step", "x hertz", "goal", "", "loop us/particle-step", "x hertz",
+                      "neighbour builds", "contacts", "bonds"], rows))
 
     # 2. the full cycle
     cyc = None
@@ -365,6 +370,10 @@ def main() -> None:
                      ["particles", "us/particle-step", "x smallest", "goal", "", "peak RSS/rank MB",
                       "kB/particle", "kB/particle added"], rows))
 
+    res["load_average_end"] = os.getloadavg()[0]
+    out.append(f"machine load (1-min average) at start {res['load_average_start']:.1f}, at end "
+               f"{res['load_average_end']:.1f} on {os.cpu_count()} cores: above the core count, the timings "
+               "(goal 3 most) include waiting for other processes")
     print("\n" + "\n\n".join(out))
     RESULTS.mkdir(exist_ok=True)
     path = RESULTS / ("latest_quick.json" if a.quick else "latest.json")

@@ -283,8 +283,9 @@ void FixSinterPress::end_of_step()
   measure_stresses();
   p_measured_ = stress_[2];
   const double e = (p_target_ - p_measured_) / (gain_ * pscale_);
-  // PI; anti-windup: integrate only near the set point (|e| < INTEGRAL_BAND), integral clamped
-  if (integral_time_ > 0.0 && std::fabs(e) < INTEGRAL_BAND)
+  // PI; anti-windup: integrate near the set point (|e| < INTEGRAL_BAND), and farther only to unwind
+  // (e against I: a densification that slows, an unloading ramp, A66); integral clamped
+  if (integral_time_ > 0.0 && (std::fabs(e) < INTEGRAL_BAND || e * integral_ < 0.0))
     integral_ = clamp(integral_ + e * update->dt / integral_time_);
   strain_rate_ = -rate_max_ * clamp(std::tanh(e) + integral_);
 

@@ -21,7 +21,7 @@
    Atoms are remapped affinely with the box (as fix deform remap x).
    Control law (every step, after the forces), e = (p(t) - sigma_zz) / (gain * P):
      eps_dot = -rate_max * clamp(tanh(e) + I, -1, 1),
-     dI/dt = e / Ti while |e| < 0.05, I in [-1, 1]      (only with 'integral Ti')
+     dI/dt = e / Ti while |e| < 0.05 or e I < 0 (unwinding, A66), I in [-1, 1]  (only with 'integral Ti')
      P = pressure_scale (default: the program's largest pressure),
    i.e. it compresses when the measured stress is below the target. rate_max
    [1/s] is required (it depends on the time/mass scaling); gain defaults to 0.1.

@@ -140,10 +140,11 @@ def test_resume_from_stage_restart(cycle, tmp_path):
 
 
 def test_halving_the_time_scale(cycle, specimen, tmp_path):
-    """Scaling check (A19): time_scale 1000 -> 500 (twice the steps, half the strain rates)."""
+    """Scaling check (A19, A65): time_scale 1000 -> 500, and with it the cold and hot scales (twice
+    the steps, half the strain rates)."""
     out, _ = cycle
     half = tmp_path / "half"
-    run_cycle(specimen / "dense.data", half, time_scale=500, time_scale_cold=5000)
+    run_cycle(specimen / "dense.data", half, time_scale=500)
     a, b = thermo(out).rho_rel.iloc[-1], thermo(half).rho_rel.iloc[-1]
     print(f"final rho_rel: time_scale 1000 {a:.5f}, 500 {b:.5f}, difference {abs(a - b):.5f}")
     assert abs(a - b) < 0.005

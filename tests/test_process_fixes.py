@@ -129,6 +129,33 @@ run {int(round(BREAKS[-1] / dt))}
     assert seg[0] == 1 and np.all(np.diff(seg) >= 0) and set(seg) >= {1, 2, 3, 4, 5, 6}
 
 
+def test_press_integral_unwinds_outside_the_band(tmp_path, dense_specimen):
+    """PI servo (A66): the integral I integrates e dt / Ti within |e| < 0.05 and, farther out, only
+    against its sign (unwinding), clamped to [-1, 1]; recomputed step by step from the outputs.
+    The ramp up leaves I > 0 (the stress lags the rising set point), the fast ramp down then
+    puts e far below -0.05: I must unwind there, and stay frozen once e and I agree in sign."""
+    dt, Ti, gain, P = 5e-11, 1e-7, 0.1, 30e6
+    script = f"""{specimen_setup(dense_specimen)}fix press all sinter/press start 0 ramp 30e6 time 2e-6 ramp 0 time 0.5e-6 hold 0.5e-6 rate_max 3e4 gain {gain} integral {Ti}
+{PRESENT_BOX}timestep {dt}
+thermo_style custom step f_press[1] f_press[2] f_press[7]
+thermo_modify format float %.17g
+thermo 10000
+run 39000
+thermo 1
+run 16000
+"""
+    th = run_liggghts(script, tmp_path, timeout=300).thermo[-1]
+    target, measured, I = (th[c].to_numpy() for c in ("press[1]", "press[2]", "press[7]"))
+    e = (target - measured) / (gain * P)
+    before, e_k = I[:-1], e[1:]
+    integrates = (np.abs(e_k) < 0.05) | (e_k * before < 0)
+    expected = np.where(integrates, np.clip(before + e_k * dt / Ti, -1, 1), before)
+    np.testing.assert_allclose(I[1:], expected, rtol=0, atol=1e-12)
+    unwinding = (np.abs(e_k) >= 0.05) & (e_k * before < 0)
+    frozen = (np.abs(e_k) >= 0.05) & (e_k * before > 0)
+    assert unwinding.sum() > 10 and frozen.sum() > 10, (unwinding.sum(), frozen.sum())
+
+
 @pytest.mark.parametrize("line,words", [
     ("fix press all sinter/press start 0 ramp -5e6 time 1e-6 rate_max 1e3", ["sinter/press", "pressure must be >= 0 Pa"]),
     ("fix press all sinter/press start 0 ramp 30e6 time 1e-6", ["sinter/press", "rate_max"]),
