@@ -250,7 +250,7 @@ def run_cycle(binary: Path, nprocs: int, work: Path, matfile: Path, extra: list[
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="fewer steps and no 10^5 specimen")
+    ap.add_argument("--quick", action="store_true", help="300 measured steps instead of 1000 (10^5 specimen: 50)")
     ap.add_argument("--np", type=int, default=2, help="MPI ranks of goals 1, 2, 4 (default 2)")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--bin", type=Path, default=REPO / "build" / "bin" / "liggghts")
@@ -347,7 +347,7 @@ def main() -> None:
 
     # 4. size
     print("goal 4: size ...", flush=True)
-    reps = {"x1": (1, 1, 1), "x4": (2, 2, 1)} if a.quick else {"x1": (1, 1, 1), "x4": (2, 2, 1), "x20": (5, 2, 2)}
+    reps = {"x1": (1, 1, 1), "x4": (2, 2, 1), "x20": (5, 2, 2)}
     steps = {"x1": n, "x4": n // 4, "x20": max(n // 10, 50)}
     cases = {k: (lambda k=k: cost_run(a.bin, a.np, a.work, pressed, matfile, "sinter", "sintering", steps[k],
                                       warm // 3, reps[k])) for k in reps}
