@@ -140,8 +140,8 @@ def test_resume_from_stage_restart(cycle, tmp_path):
 
 
 def test_halving_the_time_scale(cycle, specimen, tmp_path):
-    """Scaling check (A19, A65): time_scale 1000 -> 500, and with it the cold and hot scales (twice
-    the steps, half the strain rates)."""
+    """Scaling check (A19): time_scale 1000 -> 500, and with it the cold and hot scales (defaults
+    10x and 1x time_scale; twice the steps, half the strain rates)."""
     out, _ = cycle
     half = tmp_path / "half"
     run_cycle(specimen / "dense.data", half, time_scale=500)
