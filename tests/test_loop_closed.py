@@ -6,7 +6,6 @@ import pytest
 
 from liggghts_sinter.__main__ import main as cli
 from liggghts_sinter.loop.dataset import load_dataset
-from liggghts_sinter.loop.reduced import kernel_library
 from liggghts_sinter.loop.report import before_after_table, write_report
 from liggghts_sinter.loop.select import run_loop
 from liggghts_sinter.loop.synthetic import write_synthetic_dataset
@@ -15,12 +14,6 @@ from harness import REPO
 
 ALUMINA = REPO / "examples" / "materials" / "alumina.toml"
 NOISE = 0.004
-try:
-    kernel_library()
-    HAVE_KERNEL = True
-except FileNotFoundError:
-    HAVE_KERNEL = False
-pytestmark = pytest.mark.skipif(not HAVE_KERNEL, reason="libsinter_kernel.so not built (scripts/setup.sh)")
 FEW = dict(max_nfev=40, log=lambda s: None)     # few evaluations, the real code paths
 
 

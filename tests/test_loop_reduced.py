@@ -9,7 +9,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from liggghts_sinter import materials
-from liggghts_sinter.loop.reduced import ReducedSystem, kernel_library, simulate_reduced
+from liggghts_sinter.loop.reduced import ReducedSystem, simulate_reduced
 from liggghts_sinter.loop.schedule import Schedule
 
 from harness import REPO
@@ -18,12 +18,6 @@ ALUMINA = REPO / "examples" / "materials" / "alumina.toml"
 COMPOSITE = REPO / "examples" / "materials" / "nial_al2o3.toml"
 KB, RGAS = 1.380649e-23, 8.314462618
 
-try:
-    kernel_library()
-    HAVE_KERNEL = True
-except FileNotFoundError:
-    HAVE_KERNEL = False
-needs_kernel = pytest.mark.skipif(not HAVE_KERNEL, reason="libsinter_kernel.so not built (scripts/setup.sh)")
 
 
 def reference_curve(schedule, d_um, rho_g, times, pressure_held):
@@ -78,7 +72,6 @@ def reference_curve(schedule, d_um, rho_g, times, pressure_held):
     return np.array([rho_of(total_overlap(t, uv)) for t, uv in zip(sol.t, sol.y[0])])
 
 
-@needs_kernel
 @pytest.mark.parametrize("pressure", [0.0, 30.0])
 def test_kernel_integration_matches_scipy(pressure):
     schedule = Schedule.constant_rate(1000, 1450, 10, hold_min=10, pressure_MPa=pressure)
@@ -95,7 +88,6 @@ def test_kernel_integration_matches_scipy(pressure):
     assert np.max(np.abs(fine - ref)[1:]) < 1e-4       # and converges to it
 
 
-@needs_kernel
 def test_system_closures_by_hand():
     s = ReducedSystem.from_material_table(COMPOSITE, types=(1, 2), green_density=0.6)
     # Table 1 number means 3.97 / 2.48 um, 80/20 vol: surface fractions 0.8/3.97 : 0.2/2.48
@@ -110,7 +102,6 @@ def test_system_closures_by_hand():
     assert s.green_coordination == pytest.approx(2 + 11 * 0.36)
 
 
-@needs_kernel
 def test_effects_act_in_the_expected_direction():
     schedule = Schedule.constant_rate(1000, 1525, 10)
     system = ReducedSystem.from_material_table(ALUMINA, types=(1,), diameters_um=[2.48])
@@ -130,7 +121,6 @@ def test_effects_act_in_the_expected_direction():
         simulate_reduced(hp, system)["relative_density"].iloc[-1] - 1e-3
 
 
-@needs_kernel
 def test_params_move_the_curve_and_bad_input_is_named():
     schedule = Schedule.constant_rate(1000, 1525, 10)
     system = ReducedSystem.from_material_table(ALUMINA, types=(1,), diameters_um=[2.48])
@@ -156,7 +146,6 @@ def test_params_move_the_curve_and_bad_input_is_named():
         ReducedSystem.from_material_table(ALUMINA, types=(2,), diameters_um=[2.0])
 
 
-@needs_kernel
 def test_milliseconds_per_curve():
     import time
     schedule = Schedule.constant_rate(1000, 1525, 10)
