@@ -358,12 +358,18 @@ double FixSinterPress::compute_vector(int n)
   }
 }
 
+// the servo's integral I and the die (fix_modify lateral) go with the program time: a run restarted
+// mid-stage continues the same control and die (an ejected specimen stays free)
 void FixSinterPress::write_restart(FILE *fp)
 {
-  LIGGGHTS_SINTER::write_program_state(fp, comm->me, clock_, program_, &integral_, 1);
+  const double state[2] = {integral_, static_cast<double>(lateral_)};
+  LIGGGHTS_SINTER::write_program_state(fp, comm->me, clock_, program_, state, 2);
 }
 
 void FixSinterPress::restart(char *buf)
 {
-  LIGGGHTS_SINTER::read_program_state(error, FIXNAME, buf, clock_, program_, &integral_, 1);
+  double state[2];
+  LIGGGHTS_SINTER::read_program_state(error, FIXNAME, buf, clock_, program_, state, 2);
+  integral_ = state[0];
+  lateral_ = static_cast<int>(state[1]);
 }

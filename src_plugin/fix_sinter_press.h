@@ -35,7 +35,7 @@
    Output: f_ID[1..11] = target p [Pa], measured sigma_zz [Pa], z length [m],
    strain rate [1/s], segment (1-based), program time [s] (process time with clock), integral term I,
    sigma_xx, sigma_yy [Pa] (compression positive), x and y lengths [m].
-   The program time and I are written to restart files.
+   The program time, I and the die (lateral) are written to restart files.
    ERROR when a particle touches two periodic images of another one (checked
    on reneighbouring steps): the specimen is too small for its largest
    particles at the density reached (LIGGGHTS keeps one contact history per

@@ -293,4 +293,7 @@ void FixSinterTemperature::restart(char *buf)
 {
   LIGGGHTS_SINTER::read_program_state(error, FIXNAME, buf, clock_, program_);
   T_ = program_.value(process_time());
+  // f_ID[7] before the first run after read_restart: the stage the next run continues (a restart
+  // written mid-stage resumes that stage, in.cycle's resume_step)
+  stage_ = stage_of_step(update->ntimestep + 1);
 }

@@ -129,3 +129,11 @@ def material_include(name: str = "nial_al2o3") -> Path:
 
 def materials(name: str = "nial_al2o3") -> str:
     return f"include {material_include(name)}\n"
+
+
+def patch(text: str, old: str, new: str) -> str:
+    """text with every `old` replaced by `new`; a patch that matches nothing is a broken test
+    (the script it was written for changed), so it stops the test instead of running the unpatched text."""
+    if old not in text:
+        raise AssertionError(f"script patch matches nothing: {old!r} is not in the text")
+    return text.replace(old, new)

@@ -5,7 +5,7 @@ import math
 
 import pytest
 
-from harness import material_table, materials, preamble, run_liggghts
+from harness import material_table, materials, patch, preamble, run_liggghts
 
 TABLE = material_table()       # types 1 NiAl, 2 Al2O3, 3 wall
 E = {t.id: t.values["E"] for t in TABLE.types}
@@ -79,7 +79,7 @@ def test_census_of_hand_placed_contacts(tmp_path, nprocs):
 def test_census_totals_over_all_pairs(tmp_path):
     """The global vector c_ID[1..6]: sums over the type pairs of the hand calculation, [4] the mean
     a/r_min over all three contacts."""
-    s = script().replace("thermo_style custom step ", "thermo_style custom step "
+    s = patch(script(), "thermo_style custom step ", "thermo_style custom step "
                          + " ".join(f"c_census[{c + 1}]" for c in range(6)) + " ")
     values = run_liggghts(s, tmp_path).thermo[-1].iloc[-1].to_numpy()[1:7]
     got = dict(zip(COLUMNS, values))
@@ -92,8 +92,8 @@ def test_census_totals_over_all_pairs(tmp_path):
 
 def test_census_counts_a_sintering_contact_and_its_bond(tmp_path):
     """Two NiAl particles above T_act: one contact in the sintering state, then (cooling) a bond."""
-    s = script().replace("start 293.15 hold 1", "start 1673.15 hold 2e-12 ramp 1600 time 1e-11")
-    s = s.replace("run 0\n", "fix integr all nve/sphere\nrun 1\nrun 5\n")
+    s = patch(script(), "start 293.15 hold 1", "start 1673.15 hold 2e-12 ramp 1600 time 1e-11")
+    s = patch(s, "run 0\n", "fix integr all nve/sphere\nrun 1\nrun 5\n")
     run = run_liggghts(s, tmp_path)
     first, last = run.thermo[0].iloc[-1].to_numpy()[1:], run.thermo[-1].iloc[-1].to_numpy()[1:]
     # NiAl-NiAl (row 11) and the mixed pair (T_act 683 degC) sinter; Al2O3-Al2O3 (899 degC) too at 1400 degC
@@ -103,6 +103,6 @@ def test_census_counts_a_sintering_contact_and_its_bond(tmp_path):
 
 
 def test_census_needs_the_sinter_model(tmp_path):
-    s = script().replace("pair_style gran model sinter tangential history", "pair_style gran model hertz tangential history")
+    s = patch(script(), "pair_style gran model sinter tangential history", "pair_style gran model hertz tangential history")
     run = run_liggghts(s, tmp_path, expect_fail=True)
     assert any("sinter/contacts" in line and "model sinter" in line for line in run.error_lines()), run.tail()

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import reference_two_particle as ref
+from harness import patch
 from two_particle import CONTACT_DUMP_COLUMNS, CONTACT_DUMP_FORMAT, TwoParticle
 
 T_SINTER = 1673.15
@@ -71,10 +72,19 @@ def test_mixed_pair_no_driving_force(tmp_path):
 
 
 def test_mixed_pair_viscous_approach_under_load(tmp_path):
+    """No driving force (A2), but a load: the viscous approach and neck growth follow the reference
+    and the pair bonds when a reaches a_max = r_min sin(psi/2) (Eq. 14), at the reference's time."""
     tp = TwoParticle(type1=1, type2=2, load=1e-4, dt=5e-6, steps=120000, every=400)
     h, t_switch, a_max, rel_a, rel_u = compare_with_reference(tp, ref.NIAL_AL2O3, tmp_path, MIXED_D0)
     assert rel_a.max() <= 0.01 and rel_u.max() <= 0.01, (rel_a.max(), rel_u.max())
     assert h.u.iloc[-1] > 5 * tp.u0, "no viscous approach under load"
+    assert t_switch is not None and t_switch < 0.5 * tp.steps * tp.dt, "reference never reached a_max"
+    bonded = h[h.state == 2]
+    assert len(bonded) > 0, "the loaded mixed pair never bonded"
+    # the first bond frame is within one dump interval after the reference's switch
+    assert t_switch <= bonded.time.min() <= t_switch * 1.01 + tp.every * tp.dt, (bonded.time.min(), t_switch)
+    assert bonded.neck.iloc[-1] == pytest.approx(a_max, rel=0.01)
+    assert (bonded.neck.diff().dropna() == 0).all(), "a bond's neck changed"
 
 
 def test_compaction_elastic_force_eq1(tmp_path):
@@ -93,9 +103,9 @@ def test_compaction_restitution(tmp_path):
     v0 = 0.05
     r = 2e-6
     tp = TwoParticle(program="start 293.15 hold 1e9", steps=4000, every=4000, u0_ratio=-0.01, dt=2e-7)
-    script = tp.script().replace("velocity all set 0.0 0 0 units box",
+    script = patch(tp.script(), "velocity all set 0.0 0 0 units box",
                                  f"velocity g1 set 0 0 {v0 / 2} units box\nvelocity g2 set 0 0 {-v0 / 2} units box")
-    script = script.replace("thermo_style custom step time f_temp", "variable vrel equal vz[2]-vz[1]\nthermo_style custom step time f_temp v_vrel")
+    script = patch(script, "thermo_style custom step time f_temp", "variable vrel equal vz[2]-vz[1]\nthermo_style custom step time f_temp v_vrel")
     from harness import run_liggghts
     run = run_liggghts(script, tmp_path)
     v_end = run.thermo[-1]["vrel"].iloc[-1]
@@ -149,7 +159,7 @@ def test_history_survives_restart(tmp_path):
     from harness import materials, run_liggghts
     tp = TwoParticle(steps=20000, every=1000)
     full = tp.run(tmp_path / "full", variables=NIAL_D0)
-    first = tp.script().replace("run 20000", "run 10000\nwrite_restart state.restart")
+    first = patch(tp.script(), "run 20000", "run 10000\nwrite_restart state.restart")
     run_liggghts(first, tmp_path / "split", variables=NIAL_D0)
     second = ("read_restart state.restart\nnewton off\ncommunicate single vel yes\nneighbor 5e-7 bin\nneigh_modify delay 0\n"
               + materials()) + f"""

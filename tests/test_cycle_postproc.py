@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from harness import SHARED
+from harness import SHARED, patch
 from liggghts_sinter import cycle
 from liggghts_sinter import readers
 from liggghts_sinter.compute import statistics as stats
@@ -234,7 +234,7 @@ def test_read_snapshot_and_errors(run, tmp_path):
 
 
 def test_wrong_particle_columns(run):
-    text = (run / "particles.dump").read_text().replace("c_stress[6]", "c_other")
+    text = patch((run / "particles.dump").read_text(), "c_stress[6]", "c_other")
     (run / "particles.dump").write_text(text)
     with pytest.raises(ReadError, match=r"missing column.*c_stress\[6\]"):
         stats.micromechanics_table(run)

@@ -12,7 +12,7 @@ import sys
 import pytest
 
 import reference_two_particle as ref
-from harness import MATERIALS, REPO, header, material_include, material_table, run_liggghts
+from harness import MATERIALS, REPO, header, material_include, material_table, patch, run_liggghts
 from two_particle import TwoParticle
 
 NIAL_TABLE = MATERIALS / "nial_al2o3.toml"
@@ -134,7 +134,7 @@ def test_mixing_rule_fills_left_out_keys(tmp_path):
     fixes, _ = expand_include(out.read_text())
     assert fixes["sinterSurfaceEnergy"][1] == pytest.approx((1.57 + 1.28) / 2, rel=1e-15)
     assert fixes["sinterDihedralAngle"][1] == pytest.approx((147 + 127) / 2, rel=1e-15)
-    res, src, _ = include_of(tmp_path, text.replace('mixing = "arithmetic"', 'mixing = "none"'), "none")
+    res, src, _ = include_of(tmp_path, patch(text, 'mixing = "arithmetic"', 'mixing = "none"'), "none")
     assert res.returncode == 2
     assert res.stderr.startswith(f"ERROR: {src}: [pairs.NiAl-Al2O3] missing key 'gamma'")
 
@@ -186,7 +186,7 @@ def test_bad_from_reference(tmp_path, section, ref, words):
     """`from = FILE` takes the keys a section leaves out from another table; a file that is
     missing, refers back, or lacks the section is one ERROR line naming this file and section."""
     (tmp_path / "nial_al2o3.toml").write_text(NIAL_TABLE.read_text())
-    text = (MATERIALS / "alumina.toml").read_text().replace(
+    text = patch((MATERIALS / "alumina.toml").read_text(),
         '[types.Al2O3]\nfrom = "nial_al2o3.toml"', f'[{section}]\nfrom = "{ref}"')
     res, src, out = include_of(tmp_path, text, "alumina")
     lines = res.stderr.splitlines()
@@ -254,7 +254,7 @@ def test_alumina_is_one_new_file(tmp_path):
     assert fixes["coefficientFriction"] == [0.3, 0.1, 0.1, 0.1]
     assert variables["mat_ntypes"] == "2" and variables["mat_density"] == "3970 7850"
     run = run_liggghts(header(ntypes=2) + material_include("alumina").read_text()
-                       + PRINT.format(t2=1).replace(" | ${D0_12} | ${E_NiAl}", " | ${D0_11} | ${E_Al2O3}"),
+                       + patch(PRINT.format(t2=1), " | ${D0_12} | ${E_NiAl}", " | ${D0_11} | ${E_Al2O3}"),
                        tmp_path)
     line = next(l for l in run.stdout.splitlines() if l.startswith("MAT "))
     assert line == "MAT 2 | 3970 7850 | 7.4e-6 0 | Al2O3 | 9.751 | 4.04e11"

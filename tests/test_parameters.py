@@ -2,7 +2,7 @@
 naming the constant (and the type pair)."""
 import pytest
 
-from harness import header, material_include, material_table, run_liggghts
+from harness import header, material_include, material_table, patch, run_liggghts
 
 BODY = """pair_style gran model sinter tangential history
 pair_coeff * *
@@ -62,13 +62,13 @@ def test_missing_parameter(tmp_path):
 
 def test_asymmetric_parameter(tmp_path):
     text = material_include().read_text()
-    text = text.replace("${D0_11} ${D0_12} ${D0_11}  ${D0_12} ${D0_22}", "${D0_11} 1e-2 ${D0_11}  ${D0_12} ${D0_22}")
+    text = patch(text, "${D0_11} ${D0_12} ${D0_11}  ${D0_12} ${D0_22}", "${D0_11} 1e-2 ${D0_11}  ${D0_12} ${D0_22}")
     run = run_liggghts(script(text), tmp_path, expect_fail=True)
     line = first_error(run)
     assert "symmetric" in line and "sinterDiffusionPrefactor" in line, line
 
 
 def test_missing_temperature_fix(tmp_path):
-    body = BODY.replace("fix temp all sinter/temperature start 1673.15 hold 1\n", "")
+    body = patch(BODY, "fix temp all sinter/temperature start 1673.15 hold 1\n", "")
     run = run_liggghts(script(body=body), tmp_path, expect_fail=True)
     assert "fix sinter/temperature" in first_error(run)

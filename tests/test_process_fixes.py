@@ -5,7 +5,7 @@ import re
 import numpy as np
 import pytest
 
-from harness import MATERIALS, liggghts_binary, material_table, materials, preamble, run_liggghts
+from harness import MATERIALS, liggghts_binary, material_table, materials, patch, preamble, run_liggghts
 
 TABLE = material_table()       # examples/materials/nial_al2o3.toml: types 1 NiAl, 2 Al2O3, 3 wall
 RHO_NIAL, RHO_AL2O3 = (TABLE.type(n).values["density"] for n in ("NiAl", "Al2O3"))
@@ -143,9 +143,9 @@ run {int(round(BREAKS[-1] / dt))}
      ["volume variable 'nothere'"]),
 ])
 def test_process_fix_input_errors(tmp_path, line, words):
-    script = lattice_script(293.15).replace("run 0\n", line + "\nthermo_style custom step c_rho\nrun 0\n")
+    script = patch(lattice_script(293.15), "run 0\n", line + "\nthermo_style custom step c_rho\nrun 0\n")
     if "rho2" in line:
-        script = script.replace("thermo_style custom step c_rho\n", "thermo_style custom step c_rho2\n")
+        script = patch(script, "thermo_style custom step c_rho\n", "thermo_style custom step c_rho2\n")
     run = run_liggghts(script, tmp_path, expect_fail=True)
     errors = run.error_lines()
     assert errors, run.tail()
@@ -161,8 +161,8 @@ def test_press_in_process_units_follows_the_temperature_clock(tmp_path):
     press = ("fix press all sinter/press clock temp units process start 0 ramp 30 time 1 hold stage 3 "
              "ramp 12 rate 36 rate_max 1e3")
     thermo = "thermo_style custom step f_press[1] f_press[5] f_press[6] f_temp[6]\nthermo_modify format float %.15g\nthermo 1\n"
-    script = lattice_script(293.15).replace(
-        "fix temp all sinter/temperature start 293.15 hold 1 expansion", temp + " expansion").replace(
+    script = patch(patch(lattice_script(293.15),
+        "fix temp all sinter/temperature start 293.15 hold 1 expansion", temp + " expansion"),
         "run 0\n", f"{press}\n{thermo}run 3000\n").split("variable r equal")[0]
     th = run_liggghts(script, tmp_path).thermo[-1].set_index("Step")
     # a step of 1e-10 s simulated is 1e-10 x 1e9 = 0.1 s of process time
@@ -188,7 +188,7 @@ def test_press_in_process_units_follows_the_temperature_clock(tmp_path):
 ])
 def test_press_process_input_errors(tmp_path, line, words):
     (tmp_path / "pfile.txt").write_text("0 0\n1 30 MPa\n")
-    script = lattice_script(293.15).replace("run 0\n", line + "\nrun 0\n")
+    script = patch(lattice_script(293.15), "run 0\n", line + "\nrun 0\n")
     errors = run_liggghts(script, tmp_path, expect_fail=True).error_lines()
     assert len(errors) == 1, errors
     for w in words:
@@ -196,7 +196,7 @@ def test_press_process_input_errors(tmp_path, line, words):
 
 
 def test_press_needs_periodic_box(tmp_path):
-    script = lattice_script(293.15).replace("boundary p p p", "boundary p p f").replace(
+    script = patch(patch(lattice_script(293.15), "boundary p p p", "boundary p p f"),
         "run 0\n", "fix press all sinter/press start 0 ramp 1e6 time 1e-6 rate_max 1e3\nrun 0\n")
     run = run_liggghts(script, tmp_path, expect_fail=True)
     assert "periodic in x, y and z" in run.error_lines()[0]
@@ -206,8 +206,8 @@ def test_press_restart_continues_program(tmp_path):
     """The press program time is in the restart file: target pressure continues where it stopped."""
     press = "fix press all sinter/press start 0 ramp 30e6 time 1e-7 hold 1e-7 rate_max 1e3"
     thermo = "thermo_style custom step f_press[1] f_press[6] c_rho\nthermo_modify format float %.15g\nthermo 100\n"
-    first = lattice_script(293.15).replace("run 0\n", f"{press}\n{thermo}run 600\n") + "write_restart p.restart\n"
-    full = run_liggghts(lattice_script(293.15).replace("run 0\n", f"{press}\n{thermo}run 1200\n"), tmp_path / "full")
+    first = patch(lattice_script(293.15), "run 0\n", f"{press}\n{thermo}run 600\n") + "write_restart p.restart\n"
+    full = run_liggghts(patch(lattice_script(293.15), "run 0\n", f"{press}\n{thermo}run 1200\n"), tmp_path / "full")
     run_liggghts(first, tmp_path / "split")
     second = f"""read_restart p.restart
 newton off

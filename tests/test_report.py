@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from harness import SHARED
+from harness import SHARED, patch
 from liggghts_sinter import cycle
 from liggghts_sinter.__main__ import main as cli
 from liggghts_sinter.report import SINGLE_FIGURES, CycleRun, key_numbers
@@ -137,6 +137,6 @@ def test_cli_errors(run, tmp_path, capsys):
     (bad / "contacts.dump").write_text("")
     assert cli(["fig", str(bad), "fig12a", "--out", str(tmp_path / "f")]) == 2
     assert "file is empty" in capsys.readouterr().err
-    (bad / "log.lammps").write_text((bad / "log.lammps").read_text().replace("v_rho_rel", "v_rho"))
+    (bad / "log.lammps").write_text(patch((bad / "log.lammps").read_text(), "v_rho_rel", "v_rho"))
     assert cli(["report", str(bad), "--out", str(tmp_path / "f")]) == 2
     assert "missing thermo column(s) rho_rel" in capsys.readouterr().err

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import liggghts_sinter
-from harness import header, material_table, materials, run_liggghts
+from harness import header, material_table, materials, patch, run_liggghts
 
 # start 293.15 | heat 0.5 K/s | hold 600 s | cool in 400 s | reheat 2 K/s | cool 1.5 K/s
 PROGRAM = ("start 293.15 ramp 1673.15 rate 0.5 hold 600 ramp 1273.15 time 400 "
@@ -114,7 +114,7 @@ def test_program_file_equals_inline_program(tmp_path):
     (tmp_path / "program.txt").write_text(PROGRAM_FILE)
     dt, steps = 0.25, 20000
     script = (common() + f"fix temp all sinter/temperature {PROGRAM}\n"
-              "fix tfile all sinter/temperature file program.txt\n" + outputs(dt=dt).replace(
+              "fix tfile all sinter/temperature file program.txt\n" + patch(outputs(dt=dt),
                   "thermo_style custom step", "thermo_style custom step f_tfile f_tfile[2] f_tfile[4]")
               + f"run {steps}\n")
     th = run_liggghts(script, tmp_path).thermo[0]
@@ -225,7 +225,7 @@ def test_process_units_equal_hand_converted_si(tmp_path):
               f"fix tproc all sinter/temperature {PROCESS_PROGRAM}\n"
               "fix tfile all sinter/temperature units process file program.txt\n"
               f"fix tsi all sinter/temperature {PROCESS_FILE_SI}\n"
-              + outputs(dt=dt).replace("thermo_style custom step", "thermo_style custom step f_tproc f_tproc[2] "
+              + patch(outputs(dt=dt), "thermo_style custom step", "thermo_style custom step f_tproc f_tproc[2] "
                                        "f_tproc[4] f_tfile f_tfile[2] f_tsi f_tsi[2]") + f"run {steps}\n")
     th = run_liggghts(script, tmp_path).thermo[0]
     np.testing.assert_allclose(th["tproc"], th["temp"], rtol=0, atol=1e-9)
@@ -340,7 +340,7 @@ def test_mass_scale_sets_masses_once_and_survives_restart(tmp_path):
     r1 = run_liggghts(first, tmp_path)
     second = (f"read_restart state.restart\ncommunicate single vel yes\nnewton off\nneigh_modify delay 0\n"
               + materials() + "pair_style gran model hertz tangential history\npair_coeff * *\n" + fix + thermo
-              + dump.replace("particles.dump", "again.dump") + "run 50\n")
+              + patch(dump, "particles.dump", "again.dump") + "run 50\n")
     r2 = run_liggghts(second, tmp_path)
     assert r1.thermo[0].Dt.iloc[0] == pytest.approx(2e-3 * 100, rel=1e-15)
     assert r2.thermo[0].Dt.iloc[0] == pytest.approx(2e-3 * 100, rel=1e-15)
@@ -427,7 +427,7 @@ def test_invalid_input_fails_with_one_clear_error(tmp_path, program, file_text, 
     if file_text is not None:
         (tmp_path / "program.txt").write_text(file_text)
     unfix = "unfix s_Tact\n" if program.startswith("UNFIX ") else ""     # no activation temperatures
-    program = program.replace("UNFIX ", "")
+    program = patch(program, "UNFIX ", "")
     run = run_liggghts(common() + unfix + f"fix temp all sinter/temperature {program}\n" + outputs() + "run 10\n",
                        tmp_path, expect_fail=True)
     errors = run.error_lines()
