@@ -137,3 +137,18 @@ def patch(text: str, old: str, new: str) -> str:
     if old not in text:
         raise AssertionError(f"script patch matches nothing: {old!r} is not in the text")
     return text.replace(old, new)
+
+
+def precise_cycle(folder: Path) -> Path:
+    """in.cycle with every thermo and dump number at full precision and the box lengths in the
+    thermo output, for the comparisons of the tests (the process is unchanged)."""
+    text = (REPO / "examples" / "hot_press" / "in.cycle").read_text()
+    precise = ('thermo_modify format float %.16g\n'
+               'dump_modify particles format "%d %d' + ' %.17g' * 16 + '"\n'
+               'dump_modify contacts format "' + ' '.join(['%.17g'] * 12) + '"\n')
+    text = patch(text, "dump_modify particles every v_next_dump append yes\n",
+                 "dump_modify particles every v_next_dump append yes\n" + precise)
+    text = patch(text, "thermo_style custom step v_stage v_time", "thermo_style custom step lx ly v_stage v_time")
+    path = folder / "in.cycle"
+    path.write_text(text)
+    return path

@@ -15,7 +15,7 @@ import pandas as pd
 import pytest
 
 import liggghts_sinter
-from harness import MATERIALS, REPO, liggghts_binary, material_include, material_table, mpi_env
+from harness import MATERIALS, REPO, liggghts_binary, material_include, material_table, mpi_env, precise_cycle
 
 CYCLE = REPO / "examples" / "hot_press" / "in.cycle"
 # reduced process: 1100 degC for 5 min, default heating/cooling 20 degC/min, 30 MPa
@@ -26,10 +26,14 @@ T_ON = min(_TABLE.pair("Tact", a.id, b.id) for a in _TABLE.particle_types
            for b in _TABLE.particle_types) - 273.15     # lowest activation temperature [degC]: 683
 
 pytestmark = pytest.mark.slow
+RESTART_EVERY = 100000      # the fixture's cycle.STEP.restart files; 400000 is in the hold (stage 3)
+RESUME_STEP = 400000
 
 
 def run_cycle(specimen: Path, out: Path, timeout: float = 1200, **variables) -> str:
-    cmd = [str(liggghts_binary()), "-in", str(CYCLE), "-var", "specimen", str(specimen), "-var", "out", str(out),
+    out.parent.mkdir(parents=True, exist_ok=True)
+    script = precise_cycle(out.parent)
+    cmd = [str(liggghts_binary()), "-in", str(script), "-var", "specimen", str(specimen), "-var", "out", str(out),
            "-var", "matfile", str(material_include()), "-log", "none", "-echo", "none"]
     for k, v in {**PROCESS, **variables}.items():
         cmd += ["-var", k, str(v)]
@@ -66,7 +70,7 @@ def specimen(tmp_path_factory) -> Path:
 @pytest.fixture(scope="module")
 def cycle(specimen, tmp_path_factory):
     out = tmp_path_factory.mktemp("cycle") / "run"
-    stdout = run_cycle(specimen / "dense.data", out)
+    stdout = run_cycle(specimen / "dense.data", out, restart_every=RESTART_EVERY)
     return out, stdout
 
 
@@ -179,3 +183,119 @@ def test_report_figures_and_vtk_on_the_real_cycle(cycle, tmp_path):
     assert cli(["vtk", str(out), "--last", "--out", str(tmp_path / "vtk")]) == 0
     assert any(p.suffix == ".vtk" and p.stat().st_size > 1000 for p in (tmp_path / "vtk").iterdir())
 
+
+
+# --- the press's stress and rho_lens recomputed from the dumps --------------------------------------
+
+def stage_end_snapshot(out: Path, stage: int):
+    """(thermo row, atoms indexed by id, contacts, box lengths) at the last step of a stage, where
+    both dumps and the thermo output have a row."""
+    from liggghts_sinter import cycle as cyc
+    th = thermo(out)
+    row = th[th.stage == stage].iloc[-1]
+    step, _, atoms, contacts = cyc.read_snapshot(out, int(row.Step))
+    L = np.array([row.Lx, row.Ly, row.Lz])
+    return row, atoms.set_index("id"), contacts, L
+
+
+def minimum_image(d: np.ndarray, L: np.ndarray) -> np.ndarray:
+    return d - L * np.round(d / L)
+
+
+@pytest.mark.parametrize("stage", [1, 3], ids=["loaded-cold", "end-of-hold"])
+def test_press_stress_is_the_virial_of_the_contact_dump(cycle, stage):
+    """sigma_zz the punch servo measures (thermo p_zz) = (1/V) sum over contacts of r_ij,z F_ij,z, from
+    the particle positions and the contact forces of the dumps (each pair once, minimum image)."""
+    out, _ = cycle
+    row, atoms, contacts, L = stage_end_snapshot(out, stage)
+    c = contacts.assign(a=contacts[["id1", "id2"]].min(axis=1), b=contacts[["id1", "id2"]].max(axis=1))
+    c = c.drop_duplicates(["a", "b"])
+    x = atoms[["x", "y", "z"]]
+    r = minimum_image(x.loc[c.id1].to_numpy() - x.loc[c.id2].to_numpy(), L)
+    sigma_zz = (r[:, 2] * c.fz.to_numpy()).sum() / L.prod()
+    print(f"stage {stage}: sigma_zz from the dumps {sigma_zz:.6e} Pa, thermo {row.p_zz:.6e} Pa")
+    assert sigma_zz == pytest.approx(row.p_zz, rel=TOL_VIRIAL)
+
+
+def test_rho_lens_from_exact_lens_volumes(cycle):
+    """rho_lens (A20) = rho_rel (1 - sum of lens volumes / solid volume): every overlapping pair found
+    here from the positions (periodic k-d tree) and its exact lens volume
+    V = pi (r1 + r2 - d)^2 (d^2 + 2 d (r1 + r2) - 3 (r1 - r2)^2) / (12 d)."""
+    from scipy.spatial import cKDTree
+    out, _ = cycle
+    for stage in (1, 3, 5):
+        row, atoms, _, L = stage_end_snapshot(out, stage)
+        pos = atoms[["x", "y", "z"]].to_numpy() % L
+        R = atoms.radius.to_numpy()
+        pairs = cKDTree(pos, boxsize=L).query_pairs(2 * R.max(), output_type="ndarray")
+        r1, r2 = R[pairs[:, 0]], R[pairs[:, 1]]
+        d = np.linalg.norm(minimum_image(pos[pairs[:, 0]] - pos[pairs[:, 1]], L), axis=1)
+        touch = d < r1 + r2
+        r1, r2, d = r1[touch], r2[touch], d[touch]
+        lens = np.pi * (r1 + r2 - d) ** 2 * (d ** 2 + 2 * d * (r1 + r2) - 3 * (r1 - r2) ** 2) / (12 * d)
+        solid = (4 / 3 * np.pi * R ** 3).sum()
+        expected = row.rho_rel * (1 - lens.sum() / solid)
+        print(f"stage {stage}: {touch.sum()} overlaps, lens fraction {lens.sum() / solid:.5e}, "
+              f"rho_lens {row.rho_lens:.10f}, recomputed {expected:.10f}")
+        assert lens.sum() / solid > 1e-5                  # the correction is there to be checked
+        assert row.rho_lens == pytest.approx(expected, rel=1e-9)
+
+
+# --- a run killed with SIGKILL, resumed from its last periodic restart ----------------------------
+
+def test_sigkill_then_resume_from_the_last_restart(specimen, tmp_path):
+    """A short cycle (700 degC for 1 min: 187 000 steps) writing cycle.STEP.restart every 20 000 steps,
+    killed with SIGKILL in the heating stage: the dumps written before the kill stay readable (a frame
+    cut short at the end is skipped with a warning), and resume_step from the newest restart that
+    reads (the newest one may be cut short by the kill) completes the cycle."""
+    import os
+    import signal
+    import time
+    import warnings
+    short = {**PROCESS, "Ts": 700, "ts": 1, "restart_every": 20000}
+    out = tmp_path / "run"
+    out.mkdir()
+    cmd = [str(liggghts_binary()), "-in", str(precise_cycle(tmp_path)), "-var", "specimen", str(specimen / "dense.data"),
+           "-var", "out", str(out), "-var", "matfile", str(material_include()), "-log", "none", "-echo", "none"]
+    for k, v in short.items():
+        cmd += ["-var", k, str(v)]
+    proc = subprocess.Popen(cmd, cwd=tmp_path, env=mpi_env(), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.time() + 900
+        while not (out / "cycle.100000.restart").exists():       # in the heating (stage 2 from 72 000)
+            assert proc.poll() is None, "the cycle ended before it could be killed"
+            assert time.time() < deadline, "no cycle.100000.restart after 900 s"
+            time.sleep(0.2)
+        time.sleep(2.0)
+    finally:
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait()
+    assert proc.returncode == -signal.SIGKILL
+    # the dumps before the kill: every complete frame readable, all particles in each
+    n0 = len(pd.read_csv(specimen / "sizes.csv"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", liggghts_sinter.TruncatedWarning)
+        frames = liggghts_sinter.read_dump_frames(out / "particles.dump")
+        contacts = liggghts_sinter.read_dump_local_frames(out / "contacts.dump")
+        logs = liggghts_sinter.read_log(out / "log.lammps")
+    assert len(frames) >= 8 and all(len(f) == n0 for f in frames.values())
+    assert len(contacts) >= 8 and max(frames) >= 99760        # dumps every 12 470 steps
+    assert logs[-1].Step.iloc[-1] >= 100000
+    restarts = sorted(int(p.name.split(".")[1]) for p in out.glob("cycle.*.restart"))
+    assert restarts[-1] >= 100000 and restarts[:5] == [20000, 40000, 60000, 80000, 100000]
+    for step in reversed(restarts):
+        proc = subprocess.run(cmd + ["-var", "resume_step", str(step)], cwd=tmp_path, env=mpi_env(),
+                              capture_output=True, text=True, errors="replace", timeout=1200)
+        if proc.returncode == 0 and "ERROR" not in proc.stdout:
+            break
+        assert step == restarts[-1], f"the restart before the newest one does not resume:\n{proc.stdout[-2000:]}"
+    assert "cycle finished" in proc.stdout
+    th = thermo(out)
+    assert th.stage.iloc[-1] == 5 and th.time.iloc[-1] == pytest.approx((6 + 680 / 20 + 1 + 680 / 20 + 1) * 60, rel=1e-3)
+    assert (out / "stage_5.restart").stat().st_size > 0
+    print(f"killed after step {logs[-1].Step.iloc[-1]}, resumed from {step}; final rho_rel {th.rho_rel.iloc[-1]:.4f}")
+    # the whole dump after the resume: the frames up to the kill, then the resumed ones
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", liggghts_sinter.TruncatedWarning)
+        after = liggghts_sinter.read_dump_frames(out / "particles.dump")
+    assert max(after) == th.Step.iloc[-1] and all(len(f) == n0 for f in after.values())

@@ -11,6 +11,7 @@ import re
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -18,7 +19,7 @@ import pytest
 from scipy import integrate
 
 from harness import MATERIALS, REPO, liggghts_binary, material_include, material_table, materials, mpi_env, \
-    preamble, run_liggghts
+    precise_cycle, preamble, run_liggghts
 from liggghts_sinter import specimen as sp
 from liggghts_sinter.readers import read_data_box
 from liggghts_sinter.specimen import box_safety as bs
@@ -268,10 +269,10 @@ run 20000
     assert "larger specimen" in errors[0]
 
 
-# --- the reduced cycle of the tests on 1 and 2 ranks ------------------------------------------------
+# --- the reduced cycle of the tests on 1, 2 and 4 ranks ---------------------------------------------
 
-CYCLE = REPO / "examples" / "hot_press" / "in.cycle"
 PROCESS = {"Ts": 1100, "ts": 5, "p": 30}           # tests/test_cycle.py
+RESTART_EVERY, RESUME_STEP = 100000, 400000         # 400000: in the hold (stage 3), not a stage end
 
 
 @pytest.fixture(scope="module")
@@ -282,14 +283,15 @@ def reduced_specimen(tmp_path_factory):
     return out
 
 
-def run_reduced_cycle(specimen, out, nprocs: int) -> str:
-    cmd = [str(liggghts_binary()), "-in", str(CYCLE), "-var", "specimen", str(specimen / "dense.data"),
+def run_reduced_cycle(specimen, out, nprocs: int, **variables) -> str:
+    out.parent.mkdir(parents=True, exist_ok=True)
+    cmd = [str(liggghts_binary()), "-in", str(precise_cycle(out.parent)), "-var", "specimen", str(specimen / "dense.data"),
            "-var", "out", str(out), "-var", "matfile", str(material_include()),
            "-log", "none", "-echo", "none"]
-    for k, v in PROCESS.items():
+    for k, v in {**PROCESS, **variables}.items():
         cmd += ["-var", k, str(v)]
     if nprocs > 1:
-        cmd = [shutil.which("mpirun") or "mpirun", "-np", str(nprocs)] + cmd
+        cmd = [shutil.which("mpirun") or "mpirun", "--oversubscribe", "-np", str(nprocs)] + cmd
     proc = subprocess.run(cmd, cwd=out.parent, env=mpi_env(), capture_output=True, text=True, errors="replace",
                           timeout=2400)
     errors = [line for line in proc.stdout.splitlines() if line.startswith("ERROR")]
@@ -297,19 +299,94 @@ def run_reduced_cycle(specimen, out, nprocs: int) -> str:
     return proc.stdout
 
 
+def last_state(out):
+    """(thermo row of the last cycle step, census-like contact counts from the dumps at that step)."""
+    import liggghts_sinter
+    from liggghts_sinter import cycle as cyc
+    th = pd.concat([b for b in liggghts_sinter.read_log(out / "log.lammps") if "time" in b], ignore_index=True)
+    row = th.iloc[-1]
+    step, _, atoms, contacts = cyc.read_snapshot(out, int(row.Step))
+    return row, dump_census(atoms, contacts, np.array([row.Lx, row.Ly, row.Lz]))
+
+
+def dump_census(atoms, contacts, L) -> dict:
+    """Contacts per type pair as compute sinter/contacts defines them (docs/styles.md), recounted from
+    the dumps: each pair once (a pair on two ranks is in the dump twice), overlapping, or sintered
+    (state 1 or 2) and within 1.02 (r1 + r2) (A12); positions and radii from particles.dump."""
+    a = atoms.set_index("id")
+    c = contacts.assign(i=contacts[["id1", "id2"]].min(axis=1), j=contacts[["id1", "id2"]].max(axis=1))
+    c = c.drop_duplicates(["i", "j"])
+    d = a.loc[c.i, ["x", "y", "z"]].to_numpy() - a.loc[c.j, ["x", "y", "z"]].to_numpy()
+    dist = np.linalg.norm(d - L * np.round(d / L), axis=1)
+    radsum = a.radius.loc[c.i].to_numpy() + a.radius.loc[c.j].to_numpy()
+    counted = (dist < radsum) | ((c.state.to_numpy() > 0) & (dist < 1.02 * radsum))
+    t1, t2 = a.type.loc[c.i].to_numpy(), a.type.loc[c.j].to_numpy()
+    pair = [f"{min(x, y)}{max(x, y)}" for x, y in zip(t1[counted], t2[counted])]
+    return {k: pair.count(k) for k in ("11", "12", "22")}
+
+
+@pytest.fixture(scope="module")
+def rank_runs(reduced_specimen, tmp_path_factory):
+    """The reduced cycle on 1, 2 and 4 ranks (mpirun; 4 ranks oversubscribe the 2 cores); the 2-rank
+    run also writes cycle.STEP.restart files."""
+    base = tmp_path_factory.mktemp("ranks")
+    runs = {}
+    for nprocs in (1, 2, 4):
+        out = base / f"np{nprocs}" / "run"
+        extra = {"restart_every": RESTART_EVERY} if nprocs == 2 else {}
+        runs[nprocs] = (out, run_reduced_cycle(reduced_specimen, out, nprocs, **extra))
+    return runs
+
+
 @pytest.mark.slow
 @pytest.mark.mpi
-def test_reduced_cycle_finishes_on_1_and_2_ranks(reduced_specimen, tmp_path):
-    """The reduced cycle of tests/test_cycle.py (and of calibration) on the tests' 495-particle specimen
-    (pressed box, capped NiAl sizes): all five stages on 1 and on 2 ranks, densified, within the bound."""
+def test_reduced_cycle_on_1_2_and_4_ranks(rank_runs):
+    """The reduced cycle of tests/test_cycle.py on the tests' 495-particle specimen (pressed box, capped
+    NiAl sizes) on 1, 2 and 4 ranks: all five stages; final rho_rel within 0.5 % and the contacts of
+    each type within 2 % of the 1-rank run (trajectories differ by rank count, the end state hardly);
+    on every rank count the thermo census equals the contacts recounted from the dumps."""
     final = {}
-    for nprocs in (1, 2):
-        stdout = run_reduced_cycle(reduced_specimen, tmp_path / f"np{nprocs}", nprocs)
+    for nprocs, (out, stdout) in rank_runs.items():
         m = re.search(r"cycle finished: rho_rel (\S+)", stdout)
         assert m, stdout[-2000:]
-        final[nprocs] = float(m.group(1))
-        assert (tmp_path / f"np{nprocs}" / "stage_5.restart").stat().st_size > 0
-    print(f"final rho_rel: 1 rank {final[1]:.4f}, 2 ranks {final[2]:.4f}")
-    for rho in final.values():
+        assert (out / "stage_5.restart").stat().st_size > 0
+        assert f"{nprocs} by" in stdout or nprocs == 1
+        row, counted = last_state(out)
+        census = {k: int(row[f"n_{k}"]) for k in counted}
+        assert census == counted, (nprocs, census, counted)
+        final[nprocs] = (float(m.group(1)), census)
+    for nprocs, (rho, census) in final.items():
+        rho1, census1 = final[1]
+        print(f"{nprocs} ranks: final rho_rel {rho:.5f} ({rho / rho1 - 1:+.2%}), contacts {census}")
         assert 0.7 < rho < bs.RHO_MAX          # densified from 0.60, below the bound of the rule
-    assert abs(final[1] - final[2]) < 0.01     # trajectories differ by rank count; the end state hardly
+        assert abs(rho / rho1 - 1) < 0.005
+        for k, n in census.items():
+            assert abs(n / census1[k] - 1) < 0.02, (nprocs, k, n, census1[k])
+
+
+@pytest.mark.slow
+@pytest.mark.mpi
+def test_restart_written_on_2_ranks_resumed_on_1(rank_runs, tmp_path):
+    """cycle.400000.restart of the 2-rank run (mid-hold) resumed on 1 rank (resume_step): the cycle
+    completes, and its end state is within 1e-3 of the 2-rank run (rho_rel; the necks of the
+    contacts both have)."""
+    out2, stdout2 = rank_runs[2]
+    again = tmp_path / "run"
+    again.mkdir()
+    shutil.copy(out2 / f"cycle.{RESUME_STEP}.restart", again)
+    stdout = run_reduced_cycle(Path("unused"), again, 1, resume_step=RESUME_STEP)
+    rho2 = float(re.search(r"cycle finished: rho_rel (\S+)", stdout2).group(1))
+    rho1 = float(re.search(r"cycle finished: rho_rel (\S+)", stdout).group(1))
+    print(f"final rho_rel: 2 ranks {rho2:.6f}, resumed on 1 rank {rho1:.6f}")
+    assert abs(rho1 - rho2) < 1e-3
+    from liggghts_sinter import cycle as cyc
+    _, _, _, c2 = cyc.read_snapshot(out2)
+    _, _, _, c1 = cyc.read_snapshot(again)
+    key = lambda c: c.assign(i=c[["id1", "id2"]].min(axis=1), j=c[["id1", "id2"]].max(axis=1)) \
+        .drop_duplicates(["i", "j"]).set_index(["i", "j"])
+    n1, n2 = key(c1).neck, key(c2).neck
+    common = n1.index.intersection(n2.index)
+    bonded = common[(n2.loc[common] > 0).to_numpy()]
+    rel = np.abs(n1.loc[bonded] / n2.loc[bonded] - 1)
+    print(f"{len(bonded)} common necks: median relative difference {np.median(rel):.2e}, max {rel.max():.2e}")
+    assert np.median(rel) < 1e-3
