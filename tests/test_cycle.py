@@ -143,6 +143,49 @@ def test_resume_from_stage_restart(cycle, tmp_path):
         np.testing.assert_allclose(v, residual_stress(stdout)[phase], atol=2.0)
 
 
+def test_resume_mid_sintering_from_a_periodic_restart(cycle, tmp_path):
+    """restart_every writes cycle.STEP.restart during the run; cycle.400000.restart (in the hold,
+    not a stage end) resumed in a new process with resume_step completes the hold, cools, unloads,
+    and follows the uninterrupted run: the same program (stage ends, process time), rho_rel within
+    1e-6 at every thermo row to the end, the same contact states, the necks (sintering and bonds)
+    within 1e-5 (median) at every snapshot. The run boundary re-evaluates the forces once (as every
+    stage's run does), which the sintering hold amplifies in a few necks (docs: README Guarantees)."""
+    out, _ = cycle
+    again = tmp_path / "run"
+    again.mkdir()
+    shutil.copy(out / f"cycle.{RESUME_STEP}.restart", again)
+    run_cycle(Path("unused"), again, resume_step=RESUME_STEP)
+    th = thermo(out).drop_duplicates("Step", keep="last").set_index("Step")
+    th2 = thermo(again).drop_duplicates("Step", keep="last").set_index("Step")
+    assert th2.index[0] == RESUME_STEP and th2.stage.iloc[0] == 3 and set(th2.stage.astype(int)) == {3, 4, 5}
+    common = th2.index.intersection(th.index)
+    assert len(common) > 30 and common[-1] == th.index[-1]
+    for k in (3, 4):     # stage ends: the last step of each stage is the same
+        assert th2[th2.stage == k].index.max() == th[th.stage == k].index.max()
+    np.testing.assert_allclose(th2.time.loc[common], th.time.loc[common], rtol=1e-12)
+    np.testing.assert_allclose(th2.p_set.loc[common], th.p_set.loc[common], rtol=1e-12, atol=1e-3)
+    drho = (th2.rho_rel.loc[common] - th.rho_rel.loc[common]).abs()
+    print(f"rho_rel after the resume: max difference {drho.max():.2e} over {common[-1] - RESUME_STEP} steps, "
+          f"{drho.iloc[-1]:.2e} at the end")
+    assert drho.max() < 1e-6
+    from liggghts_sinter import cycle as cyc
+    snapshots = sorted(s for s in set(liggghts_sinter.frame_index(again / "particles.dump").steps) if s > RESUME_STEP)
+    assert len(snapshots) >= 5
+    for step in snapshots:
+        _, _, _, c = cyc.read_snapshot(out, step)
+        _, _, _, c2 = cyc.read_snapshot(again, step)
+        a = c.drop_duplicates(["id1", "id2"]).set_index(["id1", "id2"])
+        b = c2.drop_duplicates(["id1", "id2"]).set_index(["id1", "id2"])
+        both = a.index.intersection(b.index)
+        assert len(both) > 0.99 * len(a)
+        assert (a.state.loc[both] == b.state.loc[both]).all(), f"contact states differ at step {step}"
+        sintered = both[(a.state.loc[both] > 0).to_numpy()]
+        rel = np.abs(b.neck.loc[sintered] / a.neck.loc[sintered] - 1)
+        print(f"step {step}: {len(sintered)} necks, relative difference median {np.median(rel):.1e}, "
+              f"99 % {np.quantile(rel, 0.99):.1e}, max {rel.max():.1e}")
+        assert np.median(rel) < 1e-5
+
+
 def test_halving_the_time_scale(cycle, specimen, tmp_path):
     """Scaling check (A19): time_scale 1000 -> 500 (twice the steps, half the strain rates)."""
     out, _ = cycle

@@ -203,9 +203,11 @@ def test_press_needs_periodic_box(tmp_path):
 
 
 def test_press_restart_continues_program(tmp_path):
-    """The press program time is in the restart file: target pressure continues where it stopped."""
-    press = "fix press all sinter/press start 0 ramp 30e6 time 1e-7 hold 1e-7 rate_max 1e3"
-    thermo = "thermo_style custom step f_press[1] f_press[6] c_rho\nthermo_modify format float %.15g\nthermo 100\n"
+    """The press program time and the servo's integral are in the restart file: target pressure and
+    integral term continue where they stopped."""
+    press = "fix press all sinter/press start 0 ramp 30e6 time 1e-7 hold 1e-7 rate_max 1e3 integral 1e-8"
+    thermo = ("thermo_style custom step f_press[1] f_press[6] f_press[7] c_rho\n"
+              "thermo_modify format float %.15g\nthermo 100\n")
     first = patch(lattice_script(293.15), "run 0\n", f"{press}\n{thermo}run 600\n") + "write_restart p.restart\n"
     full = run_liggghts(patch(lattice_script(293.15), "run 0\n", f"{press}\n{thermo}run 1200\n"), tmp_path / "full")
     run_liggghts(first, tmp_path / "split")
@@ -228,6 +230,8 @@ timestep 1e-10
     np.testing.assert_allclose(resumed["press[6]"], reference["press[6]"], rtol=1e-12)
     np.testing.assert_allclose(resumed["press[1]"], reference["press[1]"], rtol=1e-9)
     assert resumed["press[1]"].iloc[-1] == pytest.approx(30e6)
+    np.testing.assert_allclose(resumed["press[7]"], reference["press[7]"], rtol=1e-6)
+    assert (reference["press[7]"] != 0).all(), "no integral action to restore"
 
 
 def test_press_die_open_and_free(tmp_path, dense_specimen):
