@@ -245,8 +245,11 @@ def minimum_image(d: np.ndarray, L: np.ndarray) -> np.ndarray:
     return d - L * np.round(d / L)
 
 
-@pytest.mark.parametrize("stage", [1, 3], ids=["loaded-cold", "end-of-hold"])
-def test_press_stress_is_the_virial_of_the_contact_dump(cycle, stage):
+# tolerance: the dumps are written after the punch's step (end_of_step) has remapped the atoms, and
+# compute pair/gran/local re-evaluates the forces there: exact for elastic contacts (measured 3e-7
+# cold), not for sintering ones whose elastic overlap is small (measured 6e-4 at the end of the hold)
+@pytest.mark.parametrize("stage,tol", [(1, 1e-6), (3, 2e-3)], ids=["loaded-cold", "end-of-hold"])
+def test_press_stress_is_the_virial_of_the_contact_dump(cycle, stage, tol):
     """sigma_zz the punch servo measures (thermo p_zz) = (1/V) sum over contacts of r_ij,z F_ij,z, from
     the particle positions and the contact forces of the dumps (each pair once, minimum image)."""
     out, _ = cycle
@@ -257,7 +260,7 @@ def test_press_stress_is_the_virial_of_the_contact_dump(cycle, stage):
     r = minimum_image(x.loc[c.id1].to_numpy() - x.loc[c.id2].to_numpy(), L)
     sigma_zz = (r[:, 2] * c.fz.to_numpy()).sum() / L.prod()
     print(f"stage {stage}: sigma_zz from the dumps {sigma_zz:.6e} Pa, thermo {row.p_zz:.6e} Pa")
-    assert sigma_zz == pytest.approx(row.p_zz, rel=TOL_VIRIAL)
+    assert sigma_zz == pytest.approx(row.p_zz, rel=tol)
 
 
 def test_rho_lens_from_exact_lens_volumes(cycle):
@@ -281,7 +284,9 @@ def test_rho_lens_from_exact_lens_volumes(cycle):
         print(f"stage {stage}: {touch.sum()} overlaps, lens fraction {lens.sum() / solid:.5e}, "
               f"rho_lens {row.rho_lens:.10f}, recomputed {expected:.10f}")
         assert lens.sum() / solid > 1e-5                  # the correction is there to be checked
-        assert row.rho_lens == pytest.approx(expected, rel=1e-9)
+        # measured: 1e-11 cold, 4.5e-8 hot (the census takes the overlaps of the force step, before
+        # the punch's remap); a lens formula off by 1e-3 would move rho_lens by ~1e-5
+        assert row.rho_lens == pytest.approx(expected, rel=2e-7)
 
 
 # --- a run killed with SIGKILL, resumed from its last periodic restart ----------------------------
@@ -323,7 +328,7 @@ def test_sigkill_then_resume_from_the_last_restart(specimen, tmp_path):
         logs = liggghts_sinter.read_log(out / "log.lammps")
     assert len(frames) >= 8 and all(len(f) == n0 for f in frames.values())
     assert len(contacts) >= 8 and max(frames) >= 99760        # dumps every 12 470 steps
-    assert logs[-1].Step.iloc[-1] >= 100000
+    assert logs[-1].Step.iloc[-1] >= 80000       # the log's last rows may be lost in its buffer
     restarts = sorted(int(p.name.split(".")[1]) for p in out.glob("cycle.*.restart"))
     assert restarts[-1] >= 100000 and restarts[:5] == [20000, 40000, 60000, 80000, 100000]
     for step in reversed(restarts):

@@ -427,7 +427,7 @@ def test_invalid_input_fails_with_one_clear_error(tmp_path, program, file_text, 
     if file_text is not None:
         (tmp_path / "program.txt").write_text(file_text)
     unfix = "unfix s_Tact\n" if program.startswith("UNFIX ") else ""     # no activation temperatures
-    program = patch(program, "UNFIX ", "")
+    program = program.replace("UNFIX ", "")       # a marker, in some programs only
     run = run_liggghts(common() + unfix + f"fix temp all sinter/temperature {program}\n" + outputs() + "run 10\n",
                        tmp_path, expect_fail=True)
     errors = run.error_lines()
