@@ -335,4 +335,7 @@ void FixSinterTemperature::restart(char *buf)
   T_ = lag_time_ > 0.0 ? extra[0] : program_.value(process_time());
   if (grain_on_ && extra[1] > 0.0) G_ = extra[1];
   t_last_ = process_time();
+  // f_ID[7] before the first run after read_restart: the stage the next run continues (a restart
+  // written mid-stage resumes that stage, in.cycle's resume_step)
+  stage_ = stage_of_step(update->ntimestep + 1);
 }
