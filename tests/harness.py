@@ -176,10 +176,13 @@ def patch(text: str, old: str, new: str) -> str:
 def precise_cycle(folder: Path) -> Path:
     """in.cycle with every thermo and dump number at full precision and the box lengths in the
     thermo output, for the comparisons of the tests (the process is unchanged)."""
+    from liggghts_sinter.contact_layout import local_columns
+    contact_columns = local_columns(force=True)      # the cycle's contacts dump: ids, force, history
     text = (REPO / "examples" / "hot_press" / "in.cycle").read_text()
+    assert text.count("c_cpgl[") == len(contact_columns), "in.cycle's contacts dump is not ids, force, history"
     precise = ('thermo_modify format float %.16g\n'
                'dump_modify particles format "%d %d' + ' %.17g' * 16 + '"\n'
-               'dump_modify contacts format "' + ' '.join(['%.17g'] * 12) + '"\n')
+               'dump_modify contacts format "' + ' '.join(['%.17g'] * len(contact_columns)) + '"\n')
     text = patch(text, "dump_modify particles every v_next_dump append yes\n",
                  "dump_modify particles every v_next_dump append yes\n" + precise)
     text = patch(text, "thermo_style custom step v_stage v_time", "thermo_style custom step lx ly v_stage v_time")
