@@ -46,7 +46,8 @@ public:
 
   NormalModel(LAMMPS *lmp, IContactHistorySetup *hsetup, class ContactModelBase *cmb) :
     NormalModelBase(lmp, hsetup, cmb),
-    Yeff(NULL), Geff(NULL), betaeff(NULL), tangential_damping(true), hist_off(-1), fixT(NULL)
+    Yeff(NULL), Geff(NULL), betaeff(NULL), tangential_damping(true), hist_off(-1), fixT(NULL),
+    pass_step(-1.0), previous_pass_step(-1.0)
   {
     for (int k = 0; k < SinterLaw::N_HISTORY; ++k) {
       const int off = hsetup->add_history_value(SinterLaw::HISTORY_NAMES[k], "0");
@@ -83,8 +84,15 @@ public:
 
   inline double stressStrainExponent() { return 1.5; }
 
-  inline void beginPass(SurfacesIntersectData &, ForceData &, ForceData &)
+  inline void beginPass(SurfacesIntersectData &sidata, ForceData &, ForceData &)
   {
+    // the steps of this and of the previous advancing pass, for the separated-contact rule (A40); a
+    // new process knows no previous pass: LIGGGHTS' periodic restart files (`restart N`) carry the
+    // contact history of the step before the one they are written at, so its stamps are one step older
+    if (sidata.computeflag && sidata.shearupdate && static_cast<double>(update->ntimestep) != pass_step) {
+      previous_pass_step = pass_step;
+      pass_step = static_cast<double>(update->ntimestep);
+    }
     table.update_temperature(fixT->temperature(), fixT->cooling(), fixT->time_scale() * fixT->mobility_factor());
   }
 
@@ -110,7 +118,7 @@ public:
       const PairConstants &p = table.pair(it, jt);
       if (sidata.computeflag && sidata.shearupdate)
         advance_contact(h, pair_code(it, jt), p, table.rates(it, jt), fixT->cooling(), g, update->dt,
-                        static_cast<double>(update->ntimestep));
+                        static_cast<double>(update->ntimestep), previous_pass_step);
       Fel = contact_force(h, p, g, kn);
       if (h[HIST_NECK] > contact_a) contact_a = h[HIST_NECK];
       damped = contact_is_damped(h);
@@ -158,7 +166,7 @@ public:
     const PairConstants &p = table.pair(it, jt);
     if (scdata.computeflag && scdata.shearupdate)
       advance_contact(h, pair_code(it, jt), p, table.rates(it, jt), fixT->cooling(), g, update->dt,
-                      static_cast<double>(update->ntimestep));
+                      static_cast<double>(update->ntimestep), previous_pass_step);
     double kn;
     const double Fel = contact_force(h, p, g, kn);
 
@@ -209,6 +217,7 @@ private:
   int hist_off;                           // offset of the first sinter slot (HIST_STATE)
   SinterParams::Table table;
   LAMMPS_NS::FixSinterTemperature *fixT;
+  double pass_step, previous_pass_step;  // steps of the last two advancing passes (-1: none yet), A40
 };
 
 } // namespace ContactModels

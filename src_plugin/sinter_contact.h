@@ -114,12 +114,13 @@ inline void sinter_or_bond(double *h, const PairConstants &p, const PairRates &r
   }
 }
 
-// A sintering or bonded contact whose last update was before the previous step was beyond the
-// bond range in between (LIGGGHTS keeps its history until the next neighbour rebuild): it starts
-// again as a new contact, so a separated neck cannot revive (A40).
-inline bool separated_since_last_step(const double *h, double step)
+// A sintering or bonded contact whose last update was before the previous advancing step was
+// beyond the bond range in between (LIGGGHTS keeps its history until the next neighbour rebuild):
+// it starts again as a new contact, so a separated neck cannot revive (A40). previous_step < 0:
+// no previous step is known (the first step of a process, e.g. after read_restart), nothing is reset.
+inline bool separated_since_last_step(const double *h, double previous_step)
 {
-  return contact_state(h) != COMPACTION && h[HIST_LAST_STEP] < step - 1.0;
+  return previous_step >= 0.0 && contact_state(h) != COMPACTION && h[HIST_LAST_STEP] < previous_step;
 }
 
 inline void reset_contact(double *h)
@@ -127,12 +128,13 @@ inline void reset_contact(double *h)
   for (int k = 0; k < N_HISTORY; ++k) h[k] = 0.0;
 }
 
-// One step of the contact's life at time step `step`. cooling: the temperature program is in a
-// cooling segment (A13); pair: type pair code.
+// One step of the contact's life at time step `step`; previous_step: the step every contact still
+// within the bond range was last advanced at (default: the step before; < 0: unknown). cooling:
+// the temperature program is in a cooling segment (A13); pair: type pair code.
 inline void advance_contact(double *h, int pair, const PairConstants &p, const PairRates &r, bool cooling,
-                            const ContactGeometry &g, double dt, double step)
+                            const ContactGeometry &g, double dt, double step, double previous_step)
 {
-  if (separated_since_last_step(h, step)) reset_contact(h);
+  if (separated_since_last_step(h, previous_step)) reset_contact(h);
   h[HIST_LAST_STEP] = step;
   if (h[HIST_PAIR] == 0.0) h[HIST_PAIR] = pair;        // a new contact
   switch (contact_state(h)) {
@@ -147,6 +149,13 @@ inline void advance_contact(double *h, int pair, const PairConstants &p, const P
     default:                                           // BOND: nothing evolves
       return;
   }
+}
+
+// ... in a run whose every step advances every contact in range (the previous step is step - 1)
+inline void advance_contact(double *h, int pair, const PairConstants &p, const PairRates &r, bool cooling,
+                            const ContactGeometry &g, double dt, double step)
+{
+  advance_contact(h, pair, p, r, cooling, g, dt, step, step - 1.0);
 }
 
 // elastic + driving part of the normal force of the stored state (repulsive > 0); kn = dF/du

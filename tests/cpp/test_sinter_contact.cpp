@@ -167,6 +167,15 @@ void test_separated_contact_starts_new()
   advance_contact(&h[0], 101, p, hot, false, g, 1e-6, 50);
   CHECK(contact_state(&h[0]) == SINTERING);
   CHECK_CLOSE(h[HIST_NECK], std::sqrt(0.5 * 2e-6 * 4e-9), 1e-14);
+  // the first step of a process (read_restart): no previous step known, a stamp one step older than
+  // the step before (LIGGGHTS' periodic restart files) keeps the contact
+  h[HIST_STATE] = BOND;
+  h[HIST_NECK] = 1e-6;
+  h[HIST_LAST_STEP] = 64999;
+  advance_contact(&h[0], 101, p, cold, false, g, 1e-6, 65001, -1.0);
+  CHECK(contact_state(&h[0]) == BOND && h[HIST_NECK] == 1e-6 && h[HIST_LAST_STEP] == 65001);
+  advance_contact(&h[0], 101, p, cold, false, g, 1e-6, 65003, 65002);  // missed the pass at 65002
+  CHECK(contact_state(&h[0]) == COMPACTION);
   // a compaction contact has nothing to revive: its step is only recorded
   h = fresh();
   advance_contact(&h[0], 101, p, cold, false, g, 1e-6, 60);
