@@ -40,6 +40,7 @@ FixSinterPress::FixSinterPress(LAMMPS *lmp, int narg, char **arg) :
   p_target_(0.0), p_measured_(0.0), strain_rate_(0.0), pfactor_(1.0), id_temp_(NULL), id_press_(NULL), pressure_(NULL),
   id_clock_(NULL), clock_fix_(NULL)
 {
+  rate_[0] = rate_[1] = rate_[2] = 0.0;
   vector_flag = 1;
   size_vector = 11;
   global_freq = 1;
@@ -147,7 +148,7 @@ double FixSinterPress::program_time() const
 
 int FixSinterPress::setmask()
 {
-  return END_OF_STEP | PRE_EXCHANGE;
+  return POST_INTEGRATE | END_OF_STEP | PRE_EXCHANGE;
 }
 
 void FixSinterPress::init()
@@ -310,6 +311,18 @@ void FixSinterPress::end_of_step()
     if (relax) rate[d] = rate_max_ * std::tanh(stress_[d] / (gain_ * pscale_));
   }
 
+  for (int d = 0; d < 3; d++) rate_[d] = rate[d];
+  pressure_->addstep(update->ntimestep + 1);
+}
+
+// The box change decided at the end of the last step, applied after this step's positions update
+// and before its forces: forces always belong to the positions they were computed at, so the
+// setup of a new run (read_restart, or the next stage's run) recomputes exactly the forces the
+// uninterrupted run uses (A67).
+void FixSinterPress::post_integrate()
+{
+  if (rate_[0] == 0.0 && rate_[1] == 0.0 && rate_[2] == 0.0) return;
+  const double *rate = rate_;
   // scale the box lengths about the box centre, atoms remapped affinely (fix deform, remap x)
   double **x = atom->x;
   const int nlocal = atom->nlocal;
@@ -324,8 +337,6 @@ void FixSinterPress::end_of_step()
   domain->set_global_box();
   domain->set_local_box();
   for (int i = 0; i < nlocal; i++) domain->lamda2x(x[i], x[i]);
-
-  pressure_->addstep(update->ntimestep + 1);
 }
 
 // fix_modify ID lateral rigid|open|free: change the die between stages (e.g. free to eject)
@@ -376,14 +387,15 @@ double FixSinterPress::compute_vector(int n)
 // mid-stage continues the same control and die (an ejected specimen stays free)
 void FixSinterPress::write_restart(FILE *fp)
 {
-  const double state[2] = {integral_, static_cast<double>(lateral_)};
-  LIGGGHTS_SINTER::write_program_state(fp, comm->me, clock_, program_, state, 2);
+  const double state[5] = {integral_, static_cast<double>(lateral_), rate_[0], rate_[1], rate_[2]};
+  LIGGGHTS_SINTER::write_program_state(fp, comm->me, clock_, program_, state, 5);
 }
 
 void FixSinterPress::restart(char *buf)
 {
-  double state[2];
-  LIGGGHTS_SINTER::read_program_state(error, FIXNAME, buf, clock_, program_, state, 2);
+  double state[5];
+  LIGGGHTS_SINTER::read_program_state(error, FIXNAME, buf, clock_, program_, state, 5);
   integral_ = state[0];
   lateral_ = static_cast<int>(state[1]);
+  for (int d = 0; d < 3; d++) rate_[d] = state[2 + d];     // the box change of the next step
 }

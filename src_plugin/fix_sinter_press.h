@@ -69,6 +69,7 @@ public:
   int setmask();
   void init();
   void setup(int);
+  void post_integrate();
   void end_of_step();
   void pre_exchange();
   double compute_vector(int);
@@ -91,6 +92,7 @@ private:
   int lateral_;                    // die walls x, y: LATERAL_*
   double stress_[3];               // measured xx, yy, zz [Pa], compression positive
   double p_target_, p_measured_, strain_rate_;
+  double rate_[3];                 // box strain rates x, y, z decided at the end of the last step
   double pfactor_;                  // die_friction: mean pressure / punch pressure (Janssen, A52)
   char *id_temp_, *id_press_;
   class Compute *pressure_;
