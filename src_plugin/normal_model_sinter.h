@@ -86,11 +86,11 @@ public:
 
   inline void beginPass(SurfacesIntersectData &sidata, ForceData &, ForceData &)
   {
-    // the steps of this and of the previous advancing pass, for the separated-contact rule (A40); a
-    // new process knows no previous pass: LIGGGHTS' periodic restart files (`restart N`) carry the
-    // contact history of the step before the one they are written at, so its stamps are one step older
+    // the steps of this and of the previous advancing pass, for the separated-contact rule (A40); in a
+    // new process the previous pass is the step before: restart files carry the histories of the step
+    // they are written at (the write_restart command, and periodic ones with cmake/patches/0005)
     if (sidata.computeflag && sidata.shearupdate && static_cast<double>(update->ntimestep) != pass_step) {
-      previous_pass_step = pass_step;
+      previous_pass_step = pass_step >= 0.0 ? pass_step : static_cast<double>(update->ntimestep) - 1.0;
       pass_step = static_cast<double>(update->ntimestep);
     }
     table.update_temperature(fixT->temperature(), fixT->cooling(), fixT->time_scale() * fixT->mobility_factor());
@@ -217,7 +217,7 @@ private:
   int hist_off;                           // offset of the first sinter slot (HIST_STATE)
   SinterParams::Table table;
   LAMMPS_NS::FixSinterTemperature *fixT;
-  double pass_step, previous_pass_step;  // steps of the last two advancing passes (-1: none yet), A40
+  double pass_step, previous_pass_step;  // steps of the last two advancing passes (pass_step -1: none yet), A40
 };
 
 } // namespace ContactModels

@@ -117,7 +117,7 @@ inline void sinter_or_bond(double *h, const PairConstants &p, const PairRates &r
 // A sintering or bonded contact whose last update was before the previous advancing step was
 // beyond the bond range in between (LIGGGHTS keeps its history until the next neighbour rebuild):
 // it starts again as a new contact, so a separated neck cannot revive (A40). previous_step < 0:
-// no previous step is known (the first step of a process, e.g. after read_restart), nothing is reset.
+// no previous step is known (the adapter knows one in every pass, A40; the kernel API may not), nothing is reset.
 inline bool separated_since_last_step(const double *h, double previous_step)
 {
   return previous_step >= 0.0 && contact_state(h) != COMPACTION && h[HIST_LAST_STEP] < previous_step;

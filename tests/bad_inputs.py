@@ -197,6 +197,14 @@ def _fixed_cases() -> list[Case]:
              ("fix sinter/press needs an orthogonal box",)),
         Case("press-pressure-above-bound", "press", ((PRESS, PRESS.replace("ramp 1e6", "ramp 2e10")),),
              ("sinter/press", "pressure must be <= 1e+10 Pa, got 2e+10 Pa")),
+        # fix sinter/restart_forces
+        Case("restart-forces-arguments", "press", ((PRESS, PRESS + "\nfix rf all sinter/restart_forces 1"),),
+             ("fix sinter/restart_forces takes no arguments",)),
+        Case("restart-forces-group-not-all", "press", ((PRESS, PRESS + "\nfix rf al2o3 sinter/restart_forces"),),
+             ("fix sinter/restart_forces must be defined for group all",)),
+        Case("restart-forces-before-a-force-fix", "press",
+             ((PRESS, PRESS + "\nfix rf all sinter/restart_forces\nfix grav all gravity 9.81 vector 0 0 -1"),),
+             ("fix sinter/restart_forces must be defined after fix grav (gravity)",)),
         # fix sinter/temperature
         Case("temperature-above-bound", "press", ((TEMP, TEMP.replace("hold 1", "ramp 6000 time 1")),),
              ("sinter/temperature", "temperature must be <= 5000 K, got 6000 K")),

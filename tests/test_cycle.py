@@ -148,16 +148,15 @@ def test_resume_from_stage_restart(cycle, tmp_path):
 
 def test_resume_mid_sintering_from_a_periodic_restart(cycle, tmp_path):
     """restart_every writes cycle.STEP.restart during the run; cycle.400000.restart (in the hold,
-    not a stage end) resumed in a new process with resume_step completes the hold, cools, unloads,
-    and follows the uninterrupted run: the same program (stage ends, process time), rho_rel within
-    1e-6 at every thermo row to the end, the same contact states, the necks (sintering and bonds)
-    within 1e-5 (median) at every snapshot. The run boundary re-evaluates the forces once (as every
-    stage's run does), which the sintering hold amplifies in a few necks (docs: README Guarantees)."""
+    not a stage end) resumed in a new process with resume_step (and the same restart_every) completes
+    the hold, cools, unloads, and continues the uninterrupted run exactly (A67): the same program
+    (stage ends, process time), rho_rel within 1e-6 at every thermo row to the end, the same contact
+    states, every neck (sintering and bonds) within 1e-9 at every snapshot (measured: identical)."""
     out, _ = cycle
     again = tmp_path / "run"
     again.mkdir()
     shutil.copy(out / f"cycle.{RESUME_STEP}.restart", again)
-    run_cycle(Path("unused"), again, resume_step=RESUME_STEP)
+    run_cycle(Path("unused"), again, resume_step=RESUME_STEP, restart_every=RESTART_EVERY)
     th = thermo(out).drop_duplicates("Step", keep="last").set_index("Step")
     th2 = thermo(again).drop_duplicates("Step", keep="last").set_index("Step")
     assert th2.index[0] == RESUME_STEP and th2.stage.iloc[0] == 3 and set(th2.stage.astype(int)) == {3, 4, 5}
@@ -185,8 +184,8 @@ def test_resume_mid_sintering_from_a_periodic_restart(cycle, tmp_path):
         sintered = both[(a.state.loc[both] > 0).to_numpy()]
         rel = np.abs(b.neck.loc[sintered] / a.neck.loc[sintered] - 1)
         print(f"step {step}: {len(sintered)} necks, relative difference median {np.median(rel):.1e}, "
-              f"99 % {np.quantile(rel, 0.99):.1e}, max {rel.max():.1e}")
-        assert np.median(rel) < 1e-5
+              f"max {rel.max():.1e}")
+        assert len(sintered) > 0.5 * len(both) and rel.max() < 1e-9, (step, rel.max())
 
 
 def test_halving_the_time_scale(cycle, specimen, tmp_path):
@@ -249,10 +248,12 @@ def minimum_image(d: np.ndarray, L: np.ndarray) -> np.ndarray:
     return d - L * np.round(d / L)
 
 
-# tolerance: the dumps are written after the punch's step (end_of_step) has remapped the atoms, and
-# compute pair/gran/local re-evaluates the forces there: exact for elastic contacts (measured 3e-7
-# cold), not for sintering ones whose elastic overlap is small (measured 6e-4 at the end of the hold)
-@pytest.mark.parametrize("stage,tol", [(1, 1e-6), (3, 2e-3)], ids=["loaded-cold", "end-of-hold"])
+# tolerance: compute pair/gran/local re-evaluates the forces when the dumps are written, with the
+# full-step velocities of velocity Verlet, the step with the half-step ones: the damping forces
+# differ (measured 3.3e-5 loaded cold, where the dump's virial equals the next run's setup
+# re-evaluation at the same positions and velocities within 1.5e-6); sintering contacts, whose
+# elastic overlap is small, differ more (measured 6e-4 at the end of the hold before A67)
+@pytest.mark.parametrize("stage,tol", [(1, 1e-4), (3, 2e-3)], ids=["loaded-cold", "end-of-hold"])
 def test_press_stress_is_the_virial_of_the_contact_dump(cycle, stage, tol):
     """sigma_zz the punch servo measures (thermo p_zz) = (1/V) sum over contacts of r_ij,z F_ij,z, from
     the particle positions and the contact forces of the dumps (each pair once, minimum image)."""

@@ -345,7 +345,7 @@ def rank_runs(reduced_specimen, tmp_path_factory):
 def test_reduced_cycle_on_1_2_and_4_ranks(rank_runs):
     """The reduced cycle of tests/test_cycle.py on the tests' 495-particle specimen (pressed box, capped
     NiAl sizes) on 1, 2 and 4 ranks: all five stages; final rho_rel within 0.5 %, all contacts within
-    2 % and those of each type within 10 % of the 1-rank run (trajectories differ by rank count, the end state hardly);
+    5 % and those of each type within 10 % of the 1-rank run (trajectories differ by rank count, the end state hardly);
     on every rank count the thermo census equals the contacts recounted from the dumps."""
     final = {}
     for nprocs, (out, stdout) in rank_runs.items():
@@ -364,36 +364,61 @@ def test_reduced_cycle_on_1_2_and_4_ranks(rank_runs):
         assert 0.7 < rho < bs.RHO_MAX          # densified from 0.60, below the bound of the rule
         assert abs(rho / rho1 - 1) < 0.005
         # contacts: all within 5 %, per type within 10 % (measured: all 1509 on 1 rank, 1552 on 4,
-        # +2.9 %; per type up to 8.5 %: the chaos of the 495-particle specimen, README Guarantees;
-        # the issue's 2 % is not met by it)
+        # +2.9 %; per type up to 6.3 %). The cold compaction of the loose packing is chaotic on any
+        # rank count: the 1-rank run writing restart files every 1000 steps (each reorders the force
+        # sums at rounding level) ends with 1528 contacts against 1494, mixed 795 against 759 (+4.7 %).
+        # From the same state the rank count changes no count: test_restart_written_on_2_ranks_resumed_on_any
         assert abs(sum(census.values()) / sum(census1.values()) - 1) < 0.05, (nprocs, census, census1)
         for k, n in census.items():
             assert abs(n / census1[k] - 1) < 0.10, (nprocs, k, n, census1[k])
 
 
+def thermo_rows(out) -> pd.DataFrame:
+    import liggghts_sinter
+    th = pd.concat([b for b in liggghts_sinter.read_log(out / "log.lammps") if "time" in b], ignore_index=True)
+    return th.drop_duplicates("Step", keep="last").set_index("Step")
+
+
+def pairs(contacts) -> pd.DataFrame:
+    """the contacts dump, each pair once (a pair on two ranks is in it twice), indexed by (id, id)"""
+    c = contacts.assign(i=contacts[["id1", "id2"]].min(axis=1), j=contacts[["id1", "id2"]].max(axis=1))
+    return c.drop_duplicates(["i", "j"]).set_index(["i", "j"])
+
+
 @pytest.mark.slow
 @pytest.mark.mpi
-def test_restart_written_on_2_ranks_resumed_on_1(rank_runs, tmp_path):
-    """cycle.400000.restart of the 2-rank run (mid-hold) resumed on 1 rank (resume_step): the cycle
-    completes, and its end state is within 1e-3 of the 2-rank run (rho_rel; the necks of the
-    contacts both have)."""
-    out2, stdout2 = rank_runs[2]
+@pytest.mark.parametrize("nprocs,neck_tol", [(2, 1e-9), (1, 1e-5), (4, 1e-5)])
+def test_restart_written_on_2_ranks_resumed_on_any(rank_runs, tmp_path, nprocs, neck_tol):
+    """cycle.400000.restart of the 2-rank run (mid-hold) resumed on 1, 2 and 4 ranks (resume_step, the
+    same restart_every) follows the 2-rank run from the same state: at every thermo row rho_rel within
+    1e-6 and the contacts of each type within 2 % (measured: identical counts, rho_rel within 1e-8);
+    at every snapshot the same pairs in the same states, every neck within neck_tol (on 2 ranks the
+    run continues exactly, A67; another rank count sums the forces in another order, which the hold
+    amplifies: measured 2e-7 after 11 510 steps, 1.7e-6 at the end of the cycle)."""
+    from liggghts_sinter import cycle as cyc
+    import liggghts_sinter
+    out2, _ = rank_runs[2]
     again = tmp_path / "run"
     again.mkdir()
     shutil.copy(out2 / f"cycle.{RESUME_STEP}.restart", again)
-    stdout = run_reduced_cycle(Path("unused"), again, 1, resume_step=RESUME_STEP)
-    rho2 = float(re.search(r"cycle finished: rho_rel (\S+)", stdout2).group(1))
-    rho1 = float(re.search(r"cycle finished: rho_rel (\S+)", stdout).group(1))
-    print(f"final rho_rel: 2 ranks {rho2:.6f}, resumed on 1 rank {rho1:.6f}")
-    assert abs(rho1 - rho2) < 1e-3
-    from liggghts_sinter import cycle as cyc
-    _, _, _, c2 = cyc.read_snapshot(out2)
-    _, _, _, c1 = cyc.read_snapshot(again)
-    key = lambda c: c.assign(i=c[["id1", "id2"]].min(axis=1), j=c[["id1", "id2"]].max(axis=1)) \
-        .drop_duplicates(["i", "j"]).set_index(["i", "j"])
-    n1, n2 = key(c1).neck, key(c2).neck
-    common = n1.index.intersection(n2.index)
-    bonded = common[(n2.loc[common] > 0).to_numpy()]
-    rel = np.abs(n1.loc[bonded] / n2.loc[bonded] - 1)
-    print(f"{len(bonded)} common necks: median relative difference {np.median(rel):.2e}, max {rel.max():.2e}")
-    assert np.median(rel) < 1e-3
+    run_reduced_cycle(Path("unused"), again, nprocs, resume_step=RESUME_STEP, restart_every=RESTART_EVERY)
+    th2, th = thermo_rows(out2), thermo_rows(again)
+    common = th.index.intersection(th2.index)
+    assert th.index[0] == RESUME_STEP and common[-1] == th2.index[-1] and len(common) > 30
+    drho = (th.rho_rel.loc[common] - th2.rho_rel.loc[common]).abs()
+    print(f"resumed on {nprocs} ranks: rho_rel within {drho.max():.1e} of the 2-rank run")
+    assert drho.max() < 1e-6
+    for k in ("n_11", "n_12", "n_22"):
+        dn = (th[k].loc[common] - th2[k].loc[common]).abs() / th2[k].loc[common]
+        print(f"  {k}: largest relative difference {dn.max():.1e}")
+        assert dn.max() <= 0.02, (k, dn.max())
+    snapshots = sorted(s for s in set(liggghts_sinter.frame_index(again / "particles.dump").steps) if s > RESUME_STEP)
+    assert len(snapshots) >= 5
+    for step in snapshots:
+        a, b = pairs(cyc.read_snapshot(out2, step)[3]), pairs(cyc.read_snapshot(again, step)[3])
+        assert a.index.sort_values().equals(b.index.sort_values()), f"other pairs at step {step}"
+        assert (a.state == b.state.loc[a.index]).all(), f"contact states differ at step {step}"
+        sintered = a.index[(a.state > 0).to_numpy()]
+        rel = np.abs(b.neck.loc[sintered] / a.neck.loc[sintered] - 1)
+        print(f"  step {step}: {len(sintered)} necks, largest relative difference {rel.max():.1e}")
+        assert len(sintered) > 0.5 * len(a) and rel.max() < neck_tol, (step, rel.max())
