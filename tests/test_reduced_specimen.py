@@ -363,8 +363,8 @@ def test_reduced_cycle_on_1_2_and_4_ranks(rank_runs):
         print(f"{nprocs} ranks: final rho_rel {rho:.5f} ({rho / rho1 - 1:+.2%}), contacts {census}")
         assert 0.7 < rho < bs.RHO_MAX          # densified from 0.60, below the bound of the rule
         assert abs(rho / rho1 - 1) < 0.005
-        # contacts: all within 5 %, per type within 10 % (measured: all 1509 on 1 rank, 1552 on 4,
-        # +2.9 %; per type up to 6.3 %). The cold compaction of the loose packing is chaotic on any
+        # contacts: all within 5 %, per type within 10 % (measured: all 1494 on 1 rank, 1531 on 2,
+        # +2.5 %; per type up to 4.7 %). The cold compaction of the loose packing is chaotic on any
         # rank count: the 1-rank run writing restart files every 1000 steps (each reorders the force
         # sums at rounding level) ends with 1528 contacts against 1494, mixed 795 against 759 (+4.7 %).
         # From the same state the rank count changes no count: test_restart_written_on_2_ranks_resumed_on_any
