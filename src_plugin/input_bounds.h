@@ -14,6 +14,9 @@ namespace SinterLaw {
 const double MAX_TEMPERATURE_K = 5000.0;
 // [Pa] pressures of fix sinter/press: 10 GPa, beyond any die (hot pressing and HIP <= ~0.3 GPa)
 const double MAX_PRESSURE_PA = 1e10;
+// [-] neighbour skin in largest particle diameters: LIGGGHTS' SI default skin (1 mm) around
+// micrometre particles makes every rank build millions of periodic ghost images (a hang, GBs)
+const double MAX_SKIN_DIAMETERS = 5.0;
 
 }  // namespace SinterLaw
 

@@ -27,6 +27,7 @@ NORMAL_MODEL(SINTER,sinter,6)
 #include "error.h"
 #include "fix_sinter_temperature.h"
 #include "contact_safety.h"
+#include "input_bounds.h"
 #include "sinter_contact.h"
 #include "sinter_params.h"
 #include <cmath>
@@ -80,6 +81,23 @@ public:
       error->all(FLERR, "pair gran model sinter needs a fix sinter/temperature defined before the run "
                         "(it supplies the temperature T of Eq. 9-10)");
     neighbor->register_contact_dist_factor(bondRangeFactor());
+    checkSkin();
+  }
+
+  // before the ghosts are built: a skin of many particle diameters (e.g. no `neighbor` command,
+  // LIGGGHTS' SI default 1 mm) would replicate a periodic micrometre specimen millions of times
+  void checkSkin()
+  {
+    double rmax = 0.0, all = 0.0;
+    for (int i = 0; i < atom->nlocal; ++i) if (atom->radius[i] > rmax) rmax = atom->radius[i];
+    MPI_Allreduce(&rmax, &all, 1, MPI_DOUBLE, MPI_MAX, world);
+    if (all > 0.0 && neighbor->skin > SinterLaw::MAX_SKIN_DIAMETERS * 2.0 * all) {
+      char msg[400];
+      snprintf(msg, sizeof(msg), "pair gran model sinter: neighbor skin %g m is more than %g diameters of the largest "
+               "particle (%g m); set it with 'neighbor SKIN bin' (e.g. a quarter of the smallest radius)",
+               neighbor->skin, SinterLaw::MAX_SKIN_DIAMETERS, 2.0 * all);
+      error->all(FLERR, msg);
+    }
   }
 
   inline double stressStrainExponent() { return 1.5; }

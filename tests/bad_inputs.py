@@ -197,6 +197,9 @@ def _fixed_cases() -> list[Case]:
              ("fix sinter/press needs an orthogonal box",)),
         Case("press-pressure-above-bound", "press", ((PRESS, PRESS.replace("ramp 1e6", "ramp 2e10")),),
              ("sinter/press", "pressure must be <= 1e+10 Pa, got 2e+10 Pa")),
+        # the neighbour skin: no `neighbor` command leaves LIGGGHTS' SI default of 1 mm
+        Case("neighbor-skin-default", "contact", (("neighbor 5e-07 bin\n", ""),),
+             ("neighbor skin 0.001 m is more than 5 diameters of the largest particle", "neighbor SKIN bin")),
         # fix sinter/restart_forces
         Case("restart-forces-arguments", "press", ((PRESS, PRESS + "\nfix rf all sinter/restart_forces 1"),),
              ("fix sinter/restart_forces takes no arguments",)),
