@@ -183,6 +183,10 @@ def cost_run(binary: Path, nprocs: int, work: Path, pressed: Path, matfile: Path
     census = re.search(r"contacts (\S+) sintering (\S+) bonds (\S+)", stdout)
     if census:
         measured.update(contacts=float(census.group(1)), sintering=float(census.group(2)), bonds=float(census.group(3)))
+        # per contact-step: the states differ in their contacts (sintered necks pull neighbours within
+        # the bond range), the law's cost is per contact; the count is the one at the end of the run
+        measured["pair_ns_per_contact_step"] = (1e9 * measured["seconds"] * measured.get("pair_pct", 0.0) / 100 /
+                                                (measured["steps"] * max(measured["contacts"], 1.0)))
     return measured
 
 
@@ -203,7 +207,7 @@ def interleaved(cases: dict, repeats: int) -> dict:
 
 
 def verdict(value: float | None, goal: float, at_most: bool = True) -> str:
-    if value is None:
+    if value is None or value != value:
         return "not measured"
     return "met" if (value <= goal if at_most else value >= goal) else "NOT met"
 
@@ -284,18 +288,23 @@ def main() -> None:
             cases[f"main {s}"] = lambda s=s: cost_run(a.main_bin, a.np, a.work, pressed, matfile, "sinter", s, n, warm)
     g1 = interleaved(cases, a.repeats)
     h, hp = g1["hertz"]["us_per_particle_step"], g1["hertz"]["pair_us_per_particle_step"]
+    hc = g1["hertz"].get("pair_ns_per_contact_step")
     rows = []
     for name, m in g1.items():
         ratio, pair_ratio = m["us_per_particle_step"] / h, m["pair_us_per_particle_step"] / hp
+        contact_ratio = m["pair_ns_per_contact_step"] / hc if hc and "pair_ns_per_contact_step" in m else float("nan")
         goal = f"<= {GOALS['law_cost']}" if name.startswith("sinter") else ""
         rows.append([name, m["pair_us_per_particle_step"], pair_ratio, goal,
-                     verdict(pair_ratio, GOALS["law_cost"]) if goal else "", m["us_per_particle_step"], ratio,
+                     verdict(pair_ratio, GOALS["law_cost"]) if goal else "",
+                     m.get("pair_ns_per_contact_step", ""), contact_ratio,
+                     verdict(contact_ratio, GOALS["law_cost"]) if goal else "", m["us_per_particle_step"], ratio,
                      m.get("neighbor_builds", ""), m.get("contacts", ""), m.get("bonds", "")])
-        m["ratio_to_hertz"], m["pair_ratio_to_hertz"] = ratio, pair_ratio
+        m["ratio_to_hertz"], m["pair_ratio_to_hertz"], m["contact_ratio_to_hertz"] = ratio, pair_ratio, contact_ratio
     res["law_cost"] = g1
-    out.append(table(f"1. Law cost per particle-step, {g1['hertz']['atoms']:.0f} particles, {n} steps, {a.np} ranks "
-                     f"(median of {a.repeats})", ["case", "pair us/particle-step", "x hertz", "goal", "", "loop us/particle-step", "x hertz",
-                      "neighbour builds", "contacts", "bonds"], rows))
+    out.append(table(f"1. Law cost, {g1['hertz']['atoms']:.0f} particles, {n} steps, {a.np} ranks "
+                     f"(median of {a.repeats}); per contact-step with the contacts at the end of the run",
+                     ["case", "pair us/particle-step", "x hertz", "goal", "", "pair ns/contact-step", "x hertz", "",
+                      "loop us/particle-step", "x hertz", "neighbour builds", "contacts", "bonds"], rows))
 
     # 2. the full cycle
     cyc = None

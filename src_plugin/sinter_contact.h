@@ -58,11 +58,14 @@ inline void start_sintering(double *h, const PairConstants &p, const ContactGeom
 // One step at T >= T_act: neck growth (Eq. 13), then the Maxwell element (Eq. 4-8).
 inline void sintering_step(double *h, const PairConstants &p, const PairRates &r, const ContactGeometry &g, double dt)
 {
-  const double a = grow_neck(h[HIST_NECK], g.rmin, g.u - h[HIST_OVERLAP_PREV], p.neck_floor * g.rmin);
+  const double u_prev = h[HIST_OVERLAP_PREV], uv_old = h[HIST_VISCOUS_OVERLAP];
+  const double a = grow_neck(h[HIST_NECK], g.rmin, g.u - u_prev, p.neck_floor * g.rmin);
   h[HIST_NECK] = a;
   h[HIST_OVERLAP_PREV] = g.u;
-  const double eta = neck_viscosity_folded(a, r.mobility);
-  const double ue = maxwell_elastic_overlap(hertz_prefactor(g.E, g.reff), eta, dt, g.u, h[HIST_VISCOUS_OVERLAP]);
+  // c = dt K / eta with eta = a^4 / mobility (Eq. 8); the last step's u_e as the Newton guess
+  const double a2 = a * a;
+  const double c = dt * hertz_prefactor(g.E, g.reff) * r.mobility / (a2 * a2);
+  const double ue = maxwell_elastic_overlap_c(c, g.u, uv_old, u_prev - uv_old);
   h[HIST_VISCOUS_OVERLAP] = g.u - ue;
 }
 

@@ -136,28 +136,41 @@ inline double grow_neck(double a, double rmin, double du, double a_floor)
 // Spring F_e = K s(u_e) (Hertz, Eq. 1) in series with the dashpot F_v = eta du_v/dt (Eq. 7),
 // F_e = F_v (Eq. 5), u = u_e + u_v (time integral of Eq. 4). Given the total overlap u at the
 // end of the step and the viscous overlap before it, solves
-//     u_e + (dt/eta) K s(u_e) = u - u_v_old
+//     u_e + c s(u_e) = u - u_v_old,   c = dt K / eta = dt K mobility / a^4 (Eq. 8 folded)
 // for u_e (monotone, unique root); unconditionally stable for any eta/K against dt.
-// Returns u_e; the new viscous overlap is u - u_e, the spring/dashpot force K s(u_e).
-inline double maxwell_elastic_overlap(double K, double eta, double dt, double u, double uv_old)
+// ue_guess: a guess of the root (the last step's u_e; 0: none), which saves Newton steps when
+// the contact changes little per step. Returns u_e; the new viscous overlap is u - u_e.
+inline double maxwell_elastic_overlap_c(double c, double u, double uv_old, double ue_guess = 0.0)
 {
   const double b = u - uv_old;                 // trial elastic overlap (no flow this step)
   if (b == 0.0) return 0.0;
   const double bm = std::fabs(b);
-  const double c = dt * K / eta;               // ratio of step to relaxation time scale
-  // In y = sqrt(|u_e|): h(y) = y^2 + c y^3 - |b| = 0, h convex increasing for y > 0, so
-  // Newton from an upper bound converges monotonically. sqrt(|b|) (no flow) bounds the root
-  // from above, and so does cbrt(|b|/c) (no elasticity), the tighter one when c sqrt(|b|) > 1.
-  double y = std::sqrt(bm);
-  if (c * y > 1.0) y = std::cbrt(bm / c);
+  // In y = sqrt(|u_e|): h(y) = y^2 + c y^3 - |b| = 0, h convex increasing for y > 0: Newton
+  // converges monotonically from above, and from below its first step lands above the root.
+  // sqrt(|b|) (no flow) bounds the root from above, and so does cbrt(|b|/c) (no elasticity),
+  // the tighter one when c sqrt(|b|) > 1; the guess is used when of the same sign and below them.
+  double hi = std::sqrt(bm);
+  if (c * hi > 1.0) hi = std::cbrt(bm / c);
+  double y = hi;
+  if (ue_guess * b > 0.0) {
+    const double g = std::sqrt(std::fabs(ue_guess));
+    if (g < hi) y = g;
+  }
   for (int it = 0; it < 60; ++it) {
     const double cy = c * y;
     const double dy = (y * y * (1.0 + cy) - bm) / (y * (2.0 + 3.0 * cy));
     y -= dy;
-    if (dy <= 1e-12 * y) break;
+    if (y > hi) y = hi;                        // a first step from far below: back to the bound
+    // quadratic convergence: the error after a step of |dy| is ~ dy^2 / y, below 1e-12 y here
+    if (std::fabs(dy) <= 1e-6 * y) break;
   }
   const double ue = y * y;
   return b > 0.0 ? ue : -ue;
+}
+
+inline double maxwell_elastic_overlap(double K, double eta, double dt, double u, double uv_old, double ue_guess = 0.0)
+{
+  return maxwell_elastic_overlap_c(dt * K / eta, u, uv_old, ue_guess);
 }
 
 // --- the bond (Sec. 2.3, A12) ---------------------------------------------------------------

@@ -119,6 +119,13 @@ void test_maxwell()
     // backward Euler: the dashpot carries the spring force over the step, Eq. (5), (7):
     // eta (u_v,new - u_v,old) / dt = K s(u_e)  <=>  u_e + c s(u_e) = u - u_v,old
     CHECK_NEAR(ue + c * hertz_force(1.0, ue), u - uv_old, 0.0, 1e-11 * (u - uv_old));
+    // a guess (the last step's u_e) changes the start of Newton, not the root: far below, near,
+    // above the bounds, of the other sign
+    const double guesses[] = {1e-6 * ue, 0.999 * ue, ue, 1.001 * ue, 10.0 * (u - uv_old), -ue};
+    for (double guess : guesses) {
+      CHECK_CLOSE(maxwell_elastic_overlap(K, eta, dt, u, uv_old, guess), ue, 1e-11);
+      CHECK_CLOSE(maxwell_elastic_overlap(K, eta, dt, -u, -uv_old, -guess), -ue, 1e-11);
+    }
   }
   CHECK(maxwell_elastic_overlap(K, 1.0, dt, 1e-9, 1e-9) == 0.0);
 
