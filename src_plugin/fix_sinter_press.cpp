@@ -305,13 +305,12 @@ void FixSinterPress::end_of_step()
 
   // die walls (x, y): rigid; 'open' lets a tensile lateral stress relax (the specimen parts from
   // the die, which cannot pull), 'free' servos the lateral stresses to zero (ejected specimen)
-  double rate[3] = {0.0, 0.0, strain_rate_};
+  // (applied in the next step's post_integrate)
+  rate_[2] = strain_rate_;
   for (int d = 0; d < 2; d++) {
     const bool relax = lateral_ == LATERAL_FREE || (lateral_ == LATERAL_OPEN && stress_[d] < 0.0);
-    if (relax) rate[d] = rate_max_ * std::tanh(stress_[d] / (gain_ * pscale_));
+    rate_[d] = relax ? rate_max_ * std::tanh(stress_[d] / (gain_ * pscale_)) : 0.0;
   }
-
-  for (int d = 0; d < 3; d++) rate_[d] = rate[d];
   pressure_->addstep(update->ntimestep + 1);
 }
 
@@ -322,15 +321,14 @@ void FixSinterPress::end_of_step()
 void FixSinterPress::post_integrate()
 {
   if (rate_[0] == 0.0 && rate_[1] == 0.0 && rate_[2] == 0.0) return;
-  const double *rate = rate_;
   // scale the box lengths about the box centre, atoms remapped affinely (fix deform, remap x)
   double **x = atom->x;
   const int nlocal = atom->nlocal;
   for (int i = 0; i < nlocal; i++) domain->x2lamda(x[i], x[i]);
   for (int d = 0; d < 3; d++) {
-    if (rate[d] == 0.0) continue;
+    if (rate_[d] == 0.0) continue;
     const double mid = 0.5 * (domain->boxlo[d] + domain->boxhi[d]);
-    const double half = 0.5 * (domain->boxhi[d] - domain->boxlo[d]) * (1.0 + rate[d] * update->dt);
+    const double half = 0.5 * (domain->boxhi[d] - domain->boxlo[d]) * (1.0 + rate_[d] * update->dt);
     domain->boxlo[d] = mid - half;
     domain->boxhi[d] = mid + half;
   }

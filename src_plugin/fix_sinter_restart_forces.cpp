@@ -14,7 +14,7 @@ using namespace LAMMPS_NS;
 using namespace FixConst;
 
 FixSinterRestartForces::FixSinterRestartForces(LAMMPS *lmp, int narg, char **arg) :
-  Fix(lmp, narg, arg), saved_(NULL), written_step_(-1.0), have_saved_(false)
+  Fix(lmp, narg, arg), saved_(NULL), written_step_(-1.0)
 {
   if (narg != 3) error->all(FLERR, "fix sinter/restart_forces takes no arguments: fix ID all sinter/restart_forces");
   if (igroup != 0) error->all(FLERR, "fix sinter/restart_forces must be defined for group all");
@@ -53,11 +53,10 @@ void FixSinterRestartForces::init()
 }
 
 // The setup of the run that continues from the restart file: the forces of the written step
+// (every rank read the step with the global data, and every atom its forces with the per-atom data)
 void FixSinterRestartForces::setup(int)
 {
-  int mine = (have_saved_ && written_step_ >= 0.0 && static_cast<double>(update->ntimestep) == written_step_) ? 1 : 0, all = 0;
-  MPI_Allreduce(&mine, &all, 1, MPI_INT, MPI_MAX, world);
-  if (all) {
+  if (static_cast<double>(update->ntimestep) == written_step_) {
     double **f = atom->f, **torque = atom->torque;
     for (int i = 0; i < atom->nlocal; i++)
       for (int d = 0; d < 3; d++) {
@@ -65,7 +64,7 @@ void FixSinterRestartForces::setup(int)
         torque[i][d] = saved_[i][3 + d];
       }
   }
-  have_saved_ = false;        // once: later runs recompute their forces as every run does
+  written_step_ = -1.0;       // once: later runs recompute their forces as every run does
 }
 
 void FixSinterRestartForces::grow_arrays(int nmax)
@@ -110,7 +109,6 @@ void FixSinterRestartForces::unpack_restart(int nlocal, int nth)
     error->one(FLERR, "fix sinter/restart_forces: the restart file's per-atom data of this fix have another layout");
   m++;
   for (int k = 0; k < NVALUES; k++) saved_[nlocal][k] = extra[nlocal][m++];
-  have_saved_ = true;
 }
 
 int FixSinterRestartForces::size_restart(int)

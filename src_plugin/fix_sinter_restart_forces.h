@@ -51,8 +51,7 @@ public:
 private:
   enum { NVALUES = 6 };            // fx fy fz tx ty tz
   double **saved_;                 // per atom: force and torque read from the restart file
-  double written_step_;            // the step the restart file was written at (-1: none read)
-  bool have_saved_;                // this rank holds forces from a restart file
+  double written_step_;            // the step of the restart file's forces (-1: none, or given back)
 };
 
 }

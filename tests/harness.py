@@ -97,6 +97,21 @@ ATOM_EVENTS = re.compile(r"^(?:Loop time of \S+ on \d+ procs for \d+ steps with 
                          r"|Deleted (?P<deleted>\d+) atoms|(?:Created |  )(?P<added>\d+) atoms$)", re.M)
 
 
+def cycle_rows(out: Path):
+    """The thermo rows of a cycle run folder's log (the stages' blocks), one per step (a stage's
+    last step is printed again at the next run's setup: the later row), indexed by Step."""
+    import pandas as pd
+    blocks = [b for b in liggghts_sinter.read_log(out / "log.lammps") if "time" in b]
+    return pd.concat(blocks, ignore_index=True).drop_duplicates("Step", keep="last").set_index("Step")
+
+
+def unique_pairs(contacts):
+    """A contacts dump frame with each pair once (a pair on two ranks is in it twice), indexed by
+    (smaller id, larger id)."""
+    c = contacts.assign(i=contacts[["id1", "id2"]].min(axis=1), j=contacts[["id1", "id2"]].max(axis=1))
+    return c.drop_duplicates(["i", "j"]).set_index(["i", "j"])
+
+
 def check_finite_thermo(blocks: list, where) -> None:
     """no NaN or inf in any thermo block of a log"""
     for k, block in enumerate(blocks):

@@ -15,7 +15,7 @@ import pandas as pd
 import pytest
 
 import liggghts_sinter
-from harness import MATERIALS, REPO, check_finite_thermo, liggghts_binary, material_include, material_table, mpi_env, \
+from harness import MATERIALS, REPO, check_finite_thermo, cycle_rows, unique_pairs, liggghts_binary, material_include, material_table, mpi_env, \
     precise_cycle
 
 CYCLE = REPO / "examples" / "hot_press" / "in.cycle"
@@ -157,8 +157,7 @@ def test_resume_mid_sintering_from_a_periodic_restart(cycle, tmp_path):
     again.mkdir()
     shutil.copy(out / f"cycle.{RESUME_STEP}.restart", again)
     run_cycle(Path("unused"), again, resume_step=RESUME_STEP, restart_every=RESTART_EVERY)
-    th = thermo(out).drop_duplicates("Step", keep="last").set_index("Step")
-    th2 = thermo(again).drop_duplicates("Step", keep="last").set_index("Step")
+    th, th2 = cycle_rows(out), cycle_rows(again)
     assert th2.index[0] == RESUME_STEP and th2.stage.iloc[0] == 3 and set(th2.stage.astype(int)) == {3, 4, 5}
     common = th2.index.intersection(th.index)
     assert len(common) > 30 and common[-1] == th.index[-1]
@@ -176,8 +175,7 @@ def test_resume_mid_sintering_from_a_periodic_restart(cycle, tmp_path):
     for step in snapshots:
         _, _, _, c = cyc.read_snapshot(out, step)
         _, _, _, c2 = cyc.read_snapshot(again, step)
-        a = c.drop_duplicates(["id1", "id2"]).set_index(["id1", "id2"])
-        b = c2.drop_duplicates(["id1", "id2"]).set_index(["id1", "id2"])
+        a, b = unique_pairs(c), unique_pairs(c2)
         both = a.index.intersection(b.index)
         assert len(both) > 0.99 * len(a)
         assert (a.state.loc[both] == b.state.loc[both]).all(), f"contact states differ at step {step}"

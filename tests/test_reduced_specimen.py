@@ -18,7 +18,7 @@ import pytest
 from scipy import integrate
 
 import liggghts_sinter
-from harness import MATERIALS, REPO, check_finite_thermo, liggghts_binary, material_include, material_table, materials, mpi_env, \
+from harness import MATERIALS, REPO, check_finite_thermo, cycle_rows, unique_pairs, liggghts_binary, material_include, material_table, materials, mpi_env, \
     precise_cycle, preamble, run_liggghts
 from liggghts_sinter import specimen as sp
 from liggghts_sinter.readers import read_data_box
@@ -373,18 +373,6 @@ def test_reduced_cycle_on_1_2_and_4_ranks(rank_runs):
             assert abs(n / census1[k] - 1) < 0.10, (nprocs, k, n, census1[k])
 
 
-def thermo_rows(out) -> pd.DataFrame:
-    import liggghts_sinter
-    th = pd.concat([b for b in liggghts_sinter.read_log(out / "log.lammps") if "time" in b], ignore_index=True)
-    return th.drop_duplicates("Step", keep="last").set_index("Step")
-
-
-def pairs(contacts) -> pd.DataFrame:
-    """the contacts dump, each pair once (a pair on two ranks is in it twice), indexed by (id, id)"""
-    c = contacts.assign(i=contacts[["id1", "id2"]].min(axis=1), j=contacts[["id1", "id2"]].max(axis=1))
-    return c.drop_duplicates(["i", "j"]).set_index(["i", "j"])
-
-
 @pytest.mark.slow
 @pytest.mark.mpi
 @pytest.mark.parametrize("nprocs,neck_tol", [(2, 1e-9), (1, 1e-5), (4, 1e-5)])
@@ -402,7 +390,7 @@ def test_restart_written_on_2_ranks_resumed_on_any(rank_runs, tmp_path, nprocs, 
     again.mkdir()
     shutil.copy(out2 / f"cycle.{RESUME_STEP}.restart", again)
     run_reduced_cycle(Path("unused"), again, nprocs, resume_step=RESUME_STEP, restart_every=RESTART_EVERY)
-    th2, th = thermo_rows(out2), thermo_rows(again)
+    th2, th = cycle_rows(out2), cycle_rows(again)
     common = th.index.intersection(th2.index)
     assert th.index[0] == RESUME_STEP and common[-1] == th2.index[-1] and len(common) > 30
     drho = (th.rho_rel.loc[common] - th2.rho_rel.loc[common]).abs()
@@ -415,7 +403,7 @@ def test_restart_written_on_2_ranks_resumed_on_any(rank_runs, tmp_path, nprocs, 
     snapshots = sorted(s for s in set(liggghts_sinter.frame_index(again / "particles.dump").steps) if s > RESUME_STEP)
     assert len(snapshots) >= 5
     for step in snapshots:
-        a, b = pairs(cyc.read_snapshot(out2, step)[3]), pairs(cyc.read_snapshot(again, step)[3])
+        a, b = unique_pairs(cyc.read_snapshot(out2, step)[3]), unique_pairs(cyc.read_snapshot(again, step)[3])
         assert a.index.sort_values().equals(b.index.sort_values()), f"other pairs at step {step}"
         assert (a.state == b.state.loc[a.index]).all(), f"contact states differ at step {step}"
         sintered = a.index[(a.state > 0).to_numpy()]
