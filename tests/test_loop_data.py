@@ -139,13 +139,51 @@ def test_diagnose_noise_and_systematic():
     assert "trend against temperature_C" in tilt["verdict"]
 
 
-def test_dem_confirmation_refuses_what_the_specimen_cannot_be():
-    from liggghts_sinter.loop.confirm import check_dem_applicable
-    ds = load_dataset(ALUMINA_DS)                # 0.3 um alumina: not a Table 1 powder
-    with pytest.raises(ValueError, match="Table 1 sizes"):
-        check_dem_applicable(ds, ds.curves[0])
+def test_dem_stage_schedule_starts_at_room_temperature():
+    """A curve from 1000 C at 5 K/min gets a heating ramp from 20 C at 5 K/min (196 min) before it;
+    a pressed curve from 20 C a 5-min loading ramp at 20 C; the data's times then follow the
+    prelude (hand-computed breakpoints)."""
+    from liggghts_sinter.loop.confirm import LOADING_S, dem_schedule
+    ds = load_dataset(ALUMINA_DS)
+    c = ds.curve("5")
+    s, t0 = dem_schedule(c)
+    assert t0 == pytest.approx((1000 - 20) / 5 * 60)
+    tT, T = s.temperature_points
+    assert list(T) == [20.0, 1000.0, 1525.0] and tT[2] == pytest.approx(t0 + 525 / 5 * 60)
+    assert s.pressureless
+    for t in (0.0, 1234.0, c.data.time_s.iloc[-1]):
+        assert s.temperature_C(t + t0) == pytest.approx(c.schedule.temperature_C(t))
     paper = load_dataset(REPO / "examples" / "measured" / "nial_al2o3_paper" / "dataset.toml")
-    check_dem_applicable(paper, paper.curve("1400C"))      # Table 1 composite from 20 C: accepted
-    paper.curves[0].schedule = ds.curves[0].schedule       # a schedule from 1000 C
-    with pytest.raises(ValueError, match="from room temperature"):
-        check_dem_applicable(paper, paper.curves[0])
+    c = paper.curve("1400C")
+    s, t0 = dem_schedule(c)
+    assert t0 == LOADING_S
+    tp, p = s.pressure_points
+    assert (tp[0], p[0]) == (0.0, 0.0) and (tp[1], p[1]) == (LOADING_S, 30.0)
+    for t in (0.0, 600.0, 3000.0, c.schedule.end_s):
+        assert s.temperature_C(t + t0) == pytest.approx(c.schedule.temperature_C(t))
+        assert s.pressure_MPa(t + t0) == pytest.approx(c.schedule.pressure_MPa(t))
+
+
+def test_dem_stage_powder_keeps_the_time_step():
+    """0.3 um alumina: Table 1's Al2O3 shape x 0.3/2.48, masses x (2.48/0.3)^2, dt_real and skin x
+    0.3/2.48, so dt_real sqrt(mass_scale) is the Table 1 specimen's 5e-11 s x 1e5."""
+    from liggghts_sinter.loop.confirm import dem_powder
+    from liggghts_sinter.specimen.sizes import TABLE1_SIZES
+    pw = dem_powder(load_dataset(ALUMINA_DS))
+    f = 0.3 / 2.48
+    (ph,) = pw["phases"]
+    for k in ("mean", "std", "min", "max"):
+        assert ph[k] == pytest.approx(TABLE1_SIZES["Al2O3"][k] * f)
+    assert pw["f"] == pytest.approx(f) and pw["skin"] == pytest.approx(5e-7 * f)
+    assert pw["dt_real"] * pw["mass_scale"] ** 0.5 == pytest.approx(5e-11 * 1e5)
+    paper = dem_powder(load_dataset(REPO / "examples" / "measured" / "nial_al2o3_paper" / "dataset.toml"))
+    assert paper["f"] == pytest.approx(1.0) and paper["mass_scale"] == pytest.approx(1e10)
+
+
+def test_loop_without_a_liggghts_binary_stops_before_the_search(tmp_path, capsys):
+    """The DEM stage is on by default: a missing binary is one ERROR before the search, naming
+    how to skip the stage."""
+    assert cli(["loop", str(ALUMINA_DS), "--out", str(tmp_path / "o"), "--liggghts", str(tmp_path / "no_liggghts")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("ERROR: ") and "--dem-confirm 0" in err[0], err
+    assert not (tmp_path / "o" / "report.md").exists()

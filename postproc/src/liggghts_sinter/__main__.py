@@ -338,9 +338,15 @@ def _loop_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--max-nfev", type=int, default=200, help="model evaluations per fit (default 200)")
     p.add_argument("--posterior", type=int, default=0, metavar="STEPS",
                    help="also sample the final fit's posterior with emcee, STEPS steps (default 0: no)")
-    p.add_argument("--dem-confirm", type=float, default=0.0, metavar="SCALE",
-                   help="confirm the final fit with the DEM model on a reduced specimen of this scale (0: no)")
-    p.add_argument("--liggghts", metavar="PATH", help="LIGGGHTS binary for --dem-confirm (default: env LIGGGHTS_BIN, "
+    p.add_argument("--dem-confirm", type=float, default=0.1, metavar="SCALE",
+                   help="the DEM stage: the before/after numbers from DEM runs on a reduced specimen of this scale "
+                        "(fraction of Table 1's counts; default 0.1), the reduced model's values carried over by space "
+                        "mapping (A68); 0: no DEM stage, the report's numbers are then the reduced model's (minutes "
+                        "instead of seconds: the DEM stage takes about 11 min for three alumina curves on 2 cores)")
+    p.add_argument("--dem-jobs", type=int, default=2, help="DEM runs at a time (default 2, one core each)")
+    p.add_argument("--dem-time-scale", type=float, default=None,
+                   help="hot time scale of the DEM runs (default 4000; cold 10x)")
+    p.add_argument("--liggghts", metavar="PATH", help="LIGGGHTS binary of the DEM stage (default: env LIGGGHTS_BIN, "
                                                       "else liggghts on PATH)")
 
 
@@ -350,18 +356,35 @@ def _loop(args) -> int:
     from .loop.select import run_loop
     try:
         ds = load_dataset(args.dataset)
+        if args.dem_confirm > 0:                     # before the search: the DEM stage needs the binary
+            from .specimen.generator import liggghts_binary
+            try:
+                liggghts_binary(args.liggghts)
+            except FileNotFoundError as exc:
+                raise FileNotFoundError(f"{exc} (the loop's DEM stage; --dem-confirm 0 skips it)") from None
         res = run_loop(ds, fit=args.fit, validate=args.validate, params=args.params,
                        effects="all" if args.effects == ["all"] else args.effects, max_effects=args.max_effects,
                        max_nfev=args.max_nfev,
                        posterior={"steps": args.posterior} if args.posterior > 0 else None)
-        extra = []
+        stage = None
+        if args.dem_confirm < 0:
+            raise ValueError(f"--dem-confirm must be >= 0 (0: no DEM stage), got {args.dem_confirm}")
         if args.dem_confirm > 0:
-            from .loop.confirm import dem_confirm
-            extra = dem_confirm(res, args.dem_confirm, args.out, liggghts=args.liggghts)
-        path = write_report(res, args.out, extra)
+            from .loop.confirm import DEM_TIME_SCALE, dem_confirm
+            if args.dem_jobs < 1:
+                raise ValueError(f"--dem-jobs must be >= 1, got {args.dem_jobs}")
+            stage = dem_confirm(res, args.dem_confirm, args.out, jobs=args.dem_jobs, liggghts=args.liggghts,
+                                time_scale=args.dem_time_scale or DEM_TIME_SCALE)
+        path = write_report(res, args.out, dem=stage)
     except (ValueError, RuntimeError, OSError) as exc:
         return _fail(exc)
     print(f"{path}: {', '.join(res.chosen) or 'no effect found'}; " + "; ".join(res.confidence))
+    if stage is not None:
+        from .loop.confirm import dem_tables
+        table, _ = dem_tables(res, stage)
+        for row in table[table.curve.str.startswith("all ")].itertuples():
+            print(f"DEM {row.curve}: RMSE {row.rmse_before:.4f} -> {row.rmse_after:.4f}, max |d rho| "
+                  f"{row.max_abs_before:.4f} -> {row.max_abs_after:.4f}")
     return 0
 
 

@@ -1,74 +1,339 @@
-"""DEM confirmation of a loop's result: the final parameters and effects run through the DEM
-model (loop-kernel's :func:`~.dem.simulate_dem`) on a reduced specimen, on the first fitted
-curve's schedule, compared with the measured points and the reduced model (A64)."""
+"""The loop's DEM stage: the numbers the loop reports at the end, from DEM runs (A68).
+
+The reduced model drives the search (milliseconds a curve); it does not densify exactly as the
+DEM specimen does. So the calibrated values are carried over to DEM by an input space mapping
+(Bandler et al., IEEE Trans. MTT 42 (1994) 2536): for each reported model (baseline, final)
+1. *map*: DEM runs with the reduced model's values p on the fitted curves give D(p); the reduced
+   model is refitted to D(p) in the calibrated pair's log10_dD0_ref only (its green density
+   set to the DEM curve's first point), which gives the shift s = Δlog10 δD0 that makes the
+   reduced model densify like the DEM specimen (reported beside it: the offset of the DEM curve's
+   first point against the specimen's packing fraction, i.e. densification before the data);
+2. *run*: DEM with log10_dD0_ref − s on every fitted and held-out curve: the before/after table
+   of the report. The specimen is the map step's (φ = the fit's green density) unless the DEM
+   curves started farther than OFFSET_TOLERANCE from the green density (a pressed curve: the
+   loading ramp compacts the specimen); then one generated at φ − that offset.
+Each DEM run starts at room temperature: a curve that starts hot is preceded by a heating ramp
+from 20 °C at its first heating rate, a pressed curve by a 5-min loading ramp at 20 °C (as in.cycle),
+and the DEM curve is compared at the data's times after that prelude. A pressureless DEM specimen
+looser than its jamming point does not push its box out when its particles expand (they expand
+into the pores), while a real compact expands as a whole: its relative density is taken as
+ρ_rel (Eq. 15) / (1 + α (T − 20 °C))³, α the volume-weighted expansion of the particles (A68). Quasi-static check: max
+kinetic / elastic energy over the data window (a pressureless specimen from where its contacts
+start to sinter: before, it carries no load and the ratio is undefined);
+with ``halving`` the final model's first fitted curve once more at half the time scale (A19).
+
+The DEM specimen (:func:`dem_powder`): the dataset's particle types with Table 1's size
+distribution of the type's name (of Al2O3 for a powder Table 1 does not have) scaled to the
+dataset's mean diameter; a scale factor f < 1 of the sizes comes with masses × 1/f², dt_real × f
+and the neighbour skin × f, which keeps the time step and the quasi-static parameter of the
+Table 1 specimen (A68).
+"""
 from __future__ import annotations
 
+import time
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
+from scipy import optimize
 
 from .. import materials
-from .calibrate import predict
+from .calibrate import SEP, predict
 from .measurement import apply_measurement
+from .schedule import Schedule
 
-__all__ = ["dem_confirm", "check_dem_applicable"]
+__all__ = ["dem_powder", "dem_schedule", "dem_confirm", "DemStage", "ROOM_C", "DEM_TIME_SCALE"]
 
-ROOM_MAX_C = 50.0      # the DEM specimen starts at room temperature (loop.dem)
+ROOM_C = 20.0              # the DEM specimen's radii are at room temperature
+ROOM_MAX_C = 50.0          # a schedule that starts at or below this needs no preheating ramp (loop.dem)
+LOADING_S = 300.0          # pressed schedules: the load ramps up at room temperature in 5 min (in.cycle's loading)
+DEM_TIME_SCALE = 4000.0    # hot time scale of the DEM stage (cold: 10x); ke_el checked in every run
+REFERENCE_RATE = 5.0       # K/min: a pressureless curve heated faster runs at DEM_TIME_SCALE x REFERENCE_RATE / rate
+SIZE_SHAPE_DEFAULT = "Al2O3"   # Table 1 phase whose size distribution shape a powder without one gets (A68)
+TABLE1_MASS_SCALE = 1e10   # the cycle's scaling for Table 1 sizes (A30)
+TABLE1_DT_REAL = 5e-11
+TABLE1_SKIN_M = 5e-7
+SHIFT_BOUND = 4.0          # |s| of the mapping in decades of delta D0gb
+OFFSET_TOLERANCE = 0.005   # a DEM curve starting farther from the fit's green density gets a specimen at phi - offset
 
 
-def check_dem_applicable(dataset, curve) -> None:
-    """The DEM specimen has Table 1's size distributions and starts at room temperature: refuse
-    (ValueError naming why) a dataset whose powder or schedule it cannot represent."""
+def dem_powder(dataset) -> dict:
+    """Phases for the generator and the run's scaling of the dataset's powder: ``phases`` (Table 1
+    shapes scaled to the dataset's mean diameters), ``mass_scale``, ``dt_real``, ``skin``, the
+    size factor ``f`` (the smallest over the types), ``expansion`` (volume-weighted α [1/K]) and
+    ``T_on_K`` (the lowest sintering activation temperature of the type pairs)."""
     from ..specimen.sizes import TABLE1_SIZES
     table = materials.load(dataset.material)
-    for t, d in zip(dataset.types, dataset.diameters_um):
+    phases, factors = [], []
+    for t, d, vf in zip(dataset.types, dataset.diameters_um, dataset.volume_fractions):
         name = table.type(t).name
-        if name not in TABLE1_SIZES or abs(TABLE1_SIZES[name]["mean"] - d) > 0.01 * d:
-            raise ValueError(f"{dataset.path}: DEM confirmation needs a powder the specimen generator makes (Table 1 "
-                             f"sizes); type {t} ({name}) has mean diameter {d:g} um")
-    T0 = float(curve.schedule.temperature_C(0.0))
+        shape = TABLE1_SIZES.get(name, TABLE1_SIZES[SIZE_SHAPE_DEFAULT])
+        f = float(d) / shape["mean"]
+        factors.append(f)
+        phases.append(dict(type=t, name=name, volume_fraction=float(vf), count=shape["count"],
+                           **{k: shape[k] * f for k in ("mean", "std", "min", "max")}))
+    f = min(factors)
+    alpha = float(np.average([table.type(t).values.get("expansion", 0.0) for t in dataset.types],
+                             weights=dataset.volume_fractions))
+    T_on = min(float(table.pair("Tact", i, j)) for i in dataset.types for j in dataset.types)
+    return dict(phases=phases, f=f, expansion=alpha, T_on_K=T_on, mass_scale=TABLE1_MASS_SCALE / f ** 2, dt_real=TABLE1_DT_REAL * f,
+                skin=TABLE1_SKIN_M * f)
+
+
+def dem_schedule(curve) -> tuple[Schedule, float]:
+    """(the DEM run's schedule, the process time its prelude adds): the curve's schedule after a
+    loading ramp at room temperature (pressed) and a heating ramp from room temperature at the
+    curve's first heating rate (a curve starting above ROOM_MAX_C)."""
+    s = curve.schedule
+    tT, T = s.temperature_points
+    tp, p = s.pressure_points
+    T0, p0 = float(T[0]), float(p[0])
+    room = T0 if T0 <= ROOM_MAX_C else ROOM_C
+    pre = [(0.0, room, 0.0)]                                # (t_s, T_C, p_MPa)
+    if p0 > 0:
+        pre.append((LOADING_S, room, p0))
     if T0 > ROOM_MAX_C:
-        raise ValueError(f"{dataset.path}: DEM confirmation needs a schedule from room temperature; curve "
-                         f"{curve.label!r} starts at {T0:g} degC")
+        rate = float(curve.rate_K_per_min or 0.0)
+        if not rate > 0:
+            raise ValueError(f"curve {curve.label!r} starts at {T0:g} degC without a heating rate for the DEM "
+                             f"run's preheating from {ROOM_C:g} degC")
+        pre.append((pre[-1][0] + (T0 - ROOM_C) / rate * 60.0, T0, p0))
+    if len(pre) == 1:
+        return s, 0.0
+    t0 = pre[-1][0]                                         # the prelude ends at the curve's first breakpoint
+    temps = [(a, b) for a, b, _ in pre] + [(t0 + a, b) for a, b in zip(tT[1:], T[1:])]
+    press = [(a, c) for a, _, c in pre] + [(t0 + a, b) for a, b in zip(tp[1:], p[1:])]
+    return Schedule([a for a, _ in temps], [b for _, b in temps], pressure_points=press), t0
 
 
-DEM_TIME_SCALE = 4000.0   # as the paper's-case curves (make_cycle_curves.sh): about 5 min a run on one core
+@dataclass
+class DemRun:
+    model: str                 # "before" / "after"
+    step: str                  # "map" / "run" / "halving"
+    curve: str
+    role: str
+    curve_df: pd.DataFrame     # the DEM curve at the data's times: time_s, relative_density
+    max_ke_el: float
+    wall_s: float
+    phi: float
 
 
-def dem_confirm(result, scale: float, out_dir, seed: int = 4, ranks: int = 1,
-                time_scale: float = DEM_TIME_SCALE, liggghts=None) -> list[str]:
-    """Run the DEM model with ``result``'s final values on its first fitted curve; returns the
-    report's markdown lines (RMSE of DEM and reduced model against the measured points)."""
-    import time
-    from .dem import simulate_dem
-    ds = result.dataset
-    curve = ds.curve(result.fit_labels[0])
-    check_dem_applicable(ds, curve)
-    fit = result.final
-    effects = fit.effects()
+@dataclass
+class DemStage:
+    points: pd.DataFrame                    # curve, role, measured, before_dem, after_dem (+ reduced before/after)
+    mapping: dict                           # model -> dict(shift, offset, rmse_unmapped, rmse_mapped)
+    runs: list = field(default_factory=list)
+    halving: dict | None = None
+    wall_s: float = 0.0
+    settings: dict = field(default_factory=dict)
+
+
+def _pair_key(dataset) -> str:
+    return f"log10_dD0_ref_{dataset.pair}"
+
+
+def curve_time_scale(curve, time_scale: float) -> float:
+    """The hot time scale of a curve's DEM run: ``time_scale``, divided by rate / REFERENCE_RATE for
+    a pressureless curve heated faster, so every curve shrinks at the same simulated strain rate
+    and the punch servo lags each by the same stress (A68)."""
+    rate = float(curve.rate_K_per_min or 0.0)
+    if curve.schedule.pressureless and rate > REFERENCE_RATE:
+        return time_scale * REFERENCE_RATE / rate
+    return time_scale
+
+
+def _run_dem(curve, material, values, effects, specimen, out, powder, time_scale, liggghts, ranks) -> tuple:
+    """One DEM run of ``curve`` with the fit's ``values`` and ``effects`` (hot time scale
+    :func:`curve_time_scale` of ``time_scale``): (curve at the data's times, max ke_el over the
+    data window, wall s)."""
     from .candidates import effect_table
-    forward = {k: v for k, v in effects.items() if not effect_table()[k].is_measurement}
-    params = {k: v for k, v in fit.forward_params().items() if k != "green_density"}   # the specimen's own
-    t0 = time.time()
-    liggghts = str(Path(liggghts).resolve()) if liggghts else None     # the runs change folder
-    dem = simulate_dem(curve.schedule, ds.material, dict(scale=scale, seed=seed, mass_scale=1e10), params,
-                       forward or None, Path(out_dir) / "dem", ranks=ranks, time_scale=time_scale,
-                       liggghts=liggghts)
+    from .dem import simulate_dem
+    table = effect_table()
+    forward = {k: v for k, v in effects.items() if not table[k].is_measurement}
+    params = {k: v for k, v in values.items() if SEP not in k and k != "green_density"}
+    schedule, t_pre = dem_schedule(curve)
+    dem = simulate_dem(schedule, material, specimen, params, forward or None, out, ranks=ranks,
+                       liggghts=liggghts, time_scale=curve_time_scale(curve, time_scale), mass_scale=powder["mass_scale"],
+                       dt_real=powder["dt_real"], skin=powder["skin"])
+    if schedule.pressureless:            # the compact expands as a whole (module docstring, A68)
+        dem = dem.assign(relative_density=dem.relative_density / (1.0 + powder["expansion"] * (dem.specimen_C - ROOM_C)) ** 3)
+    window = dem[(dem.time_s >= t_pre) & (dem.specimen_C + 273.15 >= powder["T_on_K"] if schedule.pressureless else True)]
+    ke = float(window.ke_el.max()) if len(window) else float("nan")
+    dem = dem.assign(time_s=dem.time_s - t_pre)
     dem = apply_measurement(dem, effects, float(curve.schedule.temperature_C(0.0)))
-    wall = time.time() - t0
     t = curve.data.time_s.to_numpy()
-    rho_dem = np.interp(t, dem.time_s.to_numpy(), dem.relative_density.to_numpy())
-    rho_red = predict(curve, ds.system(), fit.values, effects).relative_density.to_numpy()
-    meas = curve.data.relative_density.to_numpy()
-    rms = lambda x: float(np.sqrt(np.mean(x ** 2)))
-    dem[["time_s", "temperature_C", "relative_density"]].to_csv(Path(out_dir) / "dem_confirm.csv", index=False)
-    return ["## DEM confirmation", "",
-            f"Curve {curve.label}, reduced specimen scale {scale} (seed {seed}), {ranks} rank(s), time scale "
-            f"{time_scale:g}, {wall:.0f} s; final "
-            f"parameters and effects ({', '.join(effects) or 'none'}), the specimen's own green density "
-            f"({dem.attrs.get('green_density', float('nan')):.3f}).", "",
-            "| model | RMSE vs measured | max \\|Δρ\\| |", "|---|---|---|",
-            f"| reduced | {rms(rho_red - meas):.4f} | {np.abs(rho_red - meas).max():.4f} |",
-            f"| DEM | {rms(rho_dem - meas):.4f} | {np.abs(rho_dem - meas).max():.4f} |", "",
-            f"DEM quasi-static check: max ke_el {dem.attrs.get('max_ke_el', float('nan')):.2e} "
-            f"({'quasi-static' if dem.attrs.get('quasi_static') else 'NOT quasi-static'}). Curve: `dem_confirm.csv`.", ""]
+    rho = np.interp(t, dem.time_s.to_numpy(), dem.relative_density.to_numpy())
+    return pd.DataFrame({"time_s": t, "relative_density": rho}), ke, float(dem.attrs.get("wall_s", float("nan")))
+
+
+SPECIMEN_TRIES = 3         # seeds tried for a specimen that passes its checks (small ones fail uniformity by chance)
+
+
+def _specimen(folder, dataset, powder, phi, scale, seed, liggghts) -> Path:
+    """A generated specimen at ``phi`` that passes its checks: ``seed``, else the next seeds."""
+    from ..specimen.generator import generate
+    failed = []
+    for k in range(SPECIMEN_TRIES):
+        where = Path(folder) if k == 0 else Path(f"{folder}_seed{seed + k}")
+        res = generate(where, dataset.material, powder["phases"], scale=scale, seed=seed + k, phi=phi,
+                       mass_scale=powder["mass_scale"], variables={"skin": powder["skin"]}, log=lambda *a: None,
+                       liggghts=liggghts)
+        if res["ok"]:
+            return where
+        failed.append(f"seed {seed + k}: " + ", ".join(c for c in ("relaxed", "isotropic", "uniform") if not res.get(c, True)))
+    raise RuntimeError(f"no DEM specimen at phi {phi:.4f} passed its checks ({'; '.join(failed)}; {folder}/checks.json)")
+
+
+def _map_shift(dataset, curves, dem_curves, values, effects, key) -> dict:
+    """The shift s of ``key`` that makes the reduced model reproduce the DEM curves (green
+    density = each DEM curve's first point), and the RMSE before and after it."""
+    system = dataset.system()
+
+    def resid(s):
+        out = []
+        for c, d in zip(curves, dem_curves):
+            v = dict(values, green_density=float(np.clip(d.relative_density.iloc[0], 0.3, 0.949)))
+            v[key] = values[key] + s
+            out.append(predict(c, system, v, effects).relative_density.to_numpy() - d.relative_density.to_numpy())
+        return np.concatenate(out)
+
+    rms = lambda x: float(np.sqrt(np.mean(x ** 2)))   # noqa: E731
+    best = optimize.minimize_scalar(lambda s: rms(resid(s)), bounds=(-SHIFT_BOUND, SHIFT_BOUND), method="bounded",
+                                    options={"xatol": 1e-3})
+    return dict(shift=float(best.x), rmse_unmapped=rms(resid(0.0)), rmse_mapped=rms(resid(best.x)),
+                at_bound=bool(abs(best.x) > SHIFT_BOUND - 0.01))
+
+
+def dem_confirm(result, scale: float, out_dir, seed: int = 4, ranks: int = 1, jobs: int = 2,
+                time_scale: float = DEM_TIME_SCALE, liggghts=None, halving: bool = True, log=print) -> DemStage:
+    """The DEM stage of a loop result (see the module): map, then run every curve, for the
+    baseline and (when an effect was found) the final fit. ``jobs`` DEM runs at a time."""
+    from ..specimen.generator import liggghts_binary
+    from .dem import HALVING_TOLERANCE
+    t_start = time.time()
+    ds = result.dataset
+    liggghts = str(liggghts_binary(liggghts).resolve())
+    powder = dem_powder(ds)
+    out = Path(out_dir).resolve() / "dem"
+    fit_curves = [ds.curve(k) for k in result.fit_labels]
+    val_curves = [ds.curve(k) for k in result.validate_labels]
+    key = _pair_key(ds)
+    fits = {"before": result.baseline} if not result.chosen else {"before": result.baseline, "after": result.final}
+    stage = DemStage(points=pd.DataFrame(), mapping={}, settings=dict(scale=scale, seed=seed, ranks=ranks, jobs=jobs,
+                                                                        time_scale=time_scale, f=powder["f"]))
+
+    def batch(tasks: list[dict]) -> None:
+        """Run the tasks ``jobs`` at a time (the longest first) and append their DemRuns."""
+        def one(t):
+            return _run_dem(t["curve"], ds.material, t["values"], t["effects"], t["specimen"], t["out"], powder,
+                            t["time_scale"], liggghts, ranks)
+        order = sorted(tasks, key=lambda t: t["time_scale"])
+        with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
+            for t, (df, ke, wall) in zip(order, pool.map(one, order)):
+                stage.runs.append(DemRun(t["model"], t["step"], t["curve"].label, t["role"], df, ke, wall, t["phi"]))
+
+    def task(model, step, curve, role, fit_values, fit, specimen, ts=time_scale, phi=None):
+        return dict(model=model, step=step, curve=curve, role=role, values=fit_values, effects=fit.effects(),
+                    specimen=specimen, out=out / model / f"{step}_{_slug(curve.label)}", time_scale=ts,
+                    phi=float(fit.values.get("green_density", ds.green_density)) if phi is None else phi)
+
+    # 1. map: DEM at the reduced model's values on the fitted curves, one specimen per model (its green density)
+    specimens = {name: _specimen(out / name / "specimen", ds, powder, float(fit.values.get("green_density", ds.green_density)),
+                                 scale, seed, liggghts) for name, fit in fits.items()}
+    tasks = [task(name, "map", c, "fitted", fit.values, fit, specimens[name]) for name, fit in fits.items() for c in fit_curves]
+    log(f"dem: mapping, {len(tasks)} DEM runs ({jobs} at a time)")
+    batch(tasks)
+    # 2. run: the mapped values on every curve (+ the final model's first fitted curve at half the time scale)
+    tasks = []
+    for name, fit in fits.items():
+        dems = [r.curve_df for c in fit_curves for r in stage.runs if r.model == name and r.step == "map" and r.curve == c.label]
+        mp = _map_shift(ds, fit_curves, dems, fit.values, fit.effects(), key)
+        mp["phi"] = float(fit.values.get("green_density", ds.green_density))
+        mp["offset"] = float(np.mean([d.relative_density.iloc[0] for d in dems]) - mp["phi"])
+        stage.mapping[name] = mp
+        log(f"dem: {name}: shift {mp['shift']:+.3f} decades, first point - phi {mp['offset']:+.4f}; reduced vs DEM "
+            f"RMSE {mp['rmse_unmapped']:.4f} -> {mp['rmse_mapped']:.4f}")
+        v = dict(fit.values)
+        v[key] = v[key] - mp["shift"]
+        spec = specimens[name]
+        if abs(mp["offset"]) > OFFSET_TOLERANCE:     # e.g. a pressed curve: the loading ramp compacts the specimen
+            mp["phi"] -= mp["offset"]
+            spec = _specimen(out / name / "specimen_run", ds, powder, mp["phi"], scale, seed, liggghts)
+        tasks += [task(name, "run", c, role, v, fit, spec, phi=mp["phi"])
+                  for c, role in [(c, "fitted") for c in fit_curves] + [(c, "held-out") for c in val_curves]]
+        if halving and name == list(fits)[-1]:
+            tasks.append(task(name, "halving", fit_curves[0], "fitted", v, fit, spec, time_scale / 2, phi=mp["phi"]))
+    log(f"dem: {len(tasks)} DEM runs with the mapped values ({jobs} at a time)")
+    batch(tasks)
+    half = [r for r in stage.runs if r.step == "halving"]
+    if half:
+        h = half[0]
+        full = next(r for r in stage.runs if r.model == h.model and r.step == "run" and r.curve == h.curve)
+        change = abs(float(h.curve_df.relative_density.iloc[-1]) - float(full.curve_df.relative_density.iloc[-1]))
+        stage.halving = dict(model=h.model, curve=h.curve, change=change, ok=change < HALVING_TOLERANCE)
+    stage.runs.sort(key=lambda r: (("map", "run", "halving").index(r.step), r.model))
+    stage.points = _points(result, stage)
+    stage.wall_s = time.time() - t_start
+    return stage
+
+
+def _slug(label: str) -> str:
+    return "".join(ch if ch.isalnum() else "_" for ch in label)
+
+
+def _points(result, stage) -> pd.DataFrame:
+    """Every point of the fitted and held-out curves: measured, reduced before/after, DEM before/after."""
+    pts = result.points.copy()
+    for name in ("before", "after"):
+        runs = {r.curve: r for r in stage.runs if r.step == "run" and r.model == (name if name in stage.mapping else "before")}
+        col = np.full(len(pts), np.nan)
+        for label, r in runs.items():
+            sel = (pts.curve == label).to_numpy()
+            col[sel] = np.interp(pts.time_s[sel], r.curve_df.time_s, r.curve_df.relative_density)
+        pts[f"{name}_dem"] = col
+    return pts
+
+
+def dem_tables(result, stage) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """(before/after table of the DEM runs per curve and pooled by role, the table of the runs)."""
+    from .report import before_after_table
+    p = stage.points
+    table = before_after_table(p.assign(residual_before=p.before_dem - p.measured,
+                                        residual_after=p.after_dem - p.measured))
+    runs = pd.DataFrame([{"model": r.model, "step": r.step, "curve": r.curve, "role": r.role, "phi": r.phi,
+                          "final_rho": float(r.curve_df.relative_density.iloc[-1]), "max_ke_el": r.max_ke_el,
+                          "wall_s": r.wall_s} for r in stage.runs])
+    return table, runs
+
+
+def dem_section(result, stage) -> list[str]:
+    """The report's markdown of the DEM stage (its numbers lead the report, A68)."""
+    from .dem import QUASI_STATIC_KE_EL
+    from .report import md_table
+    table, runs = dem_tables(result, stage)
+    st = stage.settings
+    maps = pd.DataFrame([{"model": k, "shift Δlog10 δD0": m["shift"], "first point − φ": m["offset"],
+                          "specimen φ": m["phi"], "reduced vs DEM RMSE, unmapped": m["rmse_unmapped"],
+                          "mapped": m["rmse_mapped"], "at bound": "yes" if m["at_bound"] else "-"}
+                         for k, m in stage.mapping.items()])
+    worst = float(runs[runs.step != "halving"].max_ke_el.max())
+    L = ["## Before / after from DEM runs", "",
+         f"Every number of this table comes from DEM runs (A68): a reduced specimen (scale {st['scale']}, seed "
+         f"{st['seed']}, sizes × {st['f']:.3g} of Table 1's shape), time scale {st['time_scale']:g} hot / "
+         f"{10 * st['time_scale']:g} cold (pressureless curves heated faster than {REFERENCE_RATE:g} K/min: "
+         f"× {REFERENCE_RATE:g}/rate), {st['ranks']} rank(s) a run, {st['jobs']} at a time; "
+         f"{len(runs)} runs in {stage.wall_s / 60:.1f} min. The reduced model's values carried over by the "
+         "space mapping below.", "",
+         md_table(table), "",
+         f"Quasi-static: max kinetic / elastic energy over the data windows {worst:.2e} "
+         f"({'quasi-static' if worst < QUASI_STATIC_KE_EL else 'NOT quasi-static'}, limit {QUASI_STATIC_KE_EL:g})."]
+    if stage.halving:
+        h = stage.halving
+        L += [f"Halving the time scale ({h['model']}, {h['curve']}) moves the final ρ_rel by {h['change']:.4f} "
+              f"({'< 0.005: converged' if h['ok'] else '>= 0.005: NOT converged in the time scale'})."]
+    L += ["", "Space mapping, reduced model → DEM (DEM at the reduced model's values on the fitted curves; the "
+          "reduced model refitted to them in log10 δD0 only):", "", md_table(maps), "",
+          "DEM runs (`dem/`, curves in `dem_points.csv`):", "", md_table(runs), ""]
+    return L

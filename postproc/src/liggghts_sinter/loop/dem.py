@@ -29,10 +29,14 @@ __all__ = ["simulate_dem", "effect_keywords", "QUASI_STATIC_KE_EL", "HALVING_TOL
 SCRIPT = resources.files("liggghts_sinter").joinpath("lammps/in.schedule")
 QUASI_STATIC_KE_EL = 0.05      # largest kinetic / elastic energy of a quasi-static run (A19)
 HALVING_TOLERANCE = 0.005      # halving the time scale may move the final rho_rel by less (A19)
-# The servo as in the cycle: pressure scale P = the largest pressure, PI. Pressureless: P = the
-# cycle's 30 MPa (its tested loop gain; a small P rings) and no integral term (with a target of 0
-# it winds up on the thermal expansion and then dilates the specimen, measured: rho 0.60 -> 0.19)
+# The servo as in the cycle: pressure scale P = the largest pressure, PI. Pressureless: no
+# integral term (with a target of 0 it winds up on the thermal expansion and then dilates the
+# specimen, measured: rho 0.60 -> 0.19) and P = 1 MPa: the P-servo lags a shrinking specimen by
+# g P strain_rate / rate_max, a tensile stress against the sintering stress; with the cycle's 30 MPa
+# it was 1-3.5 MPa at time scale 4000 (0.3 um alumina at 20 C/min ended at 0.71 instead of 0.90),
+# with 1 MPa 0.1 MPa; 0.3 MPa rings (A55)
 SERVO_PRESSURE_SCALE_MPA = 30.0
+SERVO_PRESSURELESS_SCALE_MPA = 1.0
 # ke_el is undefined while nothing is loaded: the quasi-static check skips this first share of the run
 KE_EL_SKIP = 0.05
 # the specimen's radii are at room temperature (its data file, fix sinter/temperature reference
@@ -115,7 +119,8 @@ def _run(binary, out: Path, variables: dict, ranks: int, timeout):
 def simulate_dem(schedule: Schedule, material_toml, specimen, params: dict | None = None, effects: dict | None = None,
                  out_dir="dem_run", ranks: int = 1, liggghts=None, time_scale: float = 1000.0,
                  mass_scale: float = 1e10, dt_real: float = 5e-11, n_thermo: int = 200,
-                 check_halving: bool = False, timeout: float | None = None, servo: dict | None = None) -> pd.DataFrame:
+                 check_halving: bool = False, timeout: float | None = None, servo: dict | None = None,
+                 skin: float = 5e-7) -> pd.DataFrame:
     """The DEM curve under ``schedule`` (columns time_s, temperature_C (the furnace program, as
     the reduced model), relative_density, specimen_C, ke_el, p_set_MPa, p_zz_MPa, grain_size_um). ``specimen``: a generated folder (or its dense.data) or
     a dict of :func:`liggghts_sinter.specimen.generate` kwargs (e.g. ``dict(scale=0.2, seed=1)``;
@@ -148,8 +153,9 @@ def simulate_dem(schedule: Schedule, material_toml, specimen, params: dict | Non
                                     f'variable press_effects string "{keywords["press"]}"\n')
     variables = dict(specimen=data, out=out, matfile=matfile, T_program=programs["temperature"],
                      p_program=programs["pressure"], effects=out / "effects.in", time_scale=time_scale,
-                     mass_scale=mass_scale, dt_real=dt_real, n_thermo=n_thermo,
-                     pscale=(SERVO_PRESSURE_SCALE_MPA if schedule.pressureless else float(np.max(schedule.pressure_points[1]))) * 1e6,
+                     mass_scale=mass_scale, dt_real=dt_real, n_thermo=n_thermo, skin=skin,
+                     pscale=(SERVO_PRESSURELESS_SCALE_MPA if schedule.pressureless else
+                             max(SERVO_PRESSURE_SCALE_MPA, float(np.max(schedule.pressure_points[1])))) * 1e6,
                      servo_integral=0 if schedule.pressureless else 1,
                      lateral="free" if schedule.pressureless else "open")
     for key in pair_keys(types):

@@ -12,7 +12,7 @@ from ..plotting.common import pyplot, save_figure
 from .calibrate import SEP, predict
 from .candidates import effect_table
 
-__all__ = ["write_report", "before_after_table"]
+__all__ = ["write_report", "before_after_table", "md_table"]
 
 
 def before_after_table(points: pd.DataFrame) -> pd.DataFrame:
@@ -54,7 +54,7 @@ def _x_axis(points) -> tuple:
     return ("time_s", 1 / 60.0, "time from the schedule's start [min]") if held else ("temperature_C", 1.0, "temperature [°C]")
 
 
-def _plot_curves(points, dense, path):
+def _plot_curves(points, dense, path, dem_points=None):
     plt = pyplot()
     labels = list(dict.fromkeys(points.curve))
     x, f, xlabel = _x_axis(points)
@@ -68,6 +68,10 @@ def _plot_curves(points, dense, path):
             ax.plot(p[x] * f, p.measured, "o" if role == "fitted" else "s", ms=3.5, color=colours[i % 10],
                     mfc="none" if role != "fitted" else colours[i % 10], label=f"{label} measured ({role})")
             ax.plot(d[x] * f, d.relative_density, "-", color=colours[i % 10], lw=1.2)
+            if dem_points is not None:
+                g = dem_points[dem_points.curve == label]
+                ax.plot(g[x] * f, g[f"{which}_dem"], "--", color=colours[i % 10], lw=1.0,
+                        label=f"{label} DEM" if i == 0 else None)
         ax.set_xlabel(xlabel)
         ax.set_title("baseline (no effect)" if which == "before" else "after (chosen effects)")
     axes[0].set_ylabel("relative density")
@@ -91,7 +95,8 @@ def _plot_residuals(points, sigma, path):
     save_figure(fig, path)
 
 
-def _md(df: pd.DataFrame, floatfmt: str = ".4g") -> str:
+def md_table(df: pd.DataFrame, floatfmt: str = ".4g") -> str:
+    """A DataFrame as a markdown table."""
     cols = list(df.columns)
     lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     for row in df.itertuples(index=False):
@@ -112,15 +117,16 @@ def _param_rows(fit) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def write_report(result, out_dir, extra_sections: list[str] | None = None) -> Path:
-    """Write ``out_dir/report.md`` with its figures and CSVs; returns its path."""
+def write_report(result, out_dir, extra_sections: list[str] | None = None, dem=None) -> Path:
+    """Write ``out_dir/report.md`` with its figures and CSVs; returns its path. ``dem``: the DEM
+    stage (:func:`~.confirm.dem_confirm`), whose before/after table then leads the report."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     ds, pts = result.dataset, result.points
     pts.to_csv(out / "points.csv", index=False)
     dense = _dense_curves(result)
     dense.to_csv(out / "fig_curves.csv", index=False)
-    _plot_curves(pts, dense, out / "fig_curves.png")
+    _plot_curves(pts, dense, out / "fig_curves.png", dem.points if dem is not None else None)
     pts[["curve", "role", "time_s", "temperature_C", "residual_before", "residual_after"]].to_csv(out / "fig_residuals.csv",
                                                                                          index=False)
     _plot_residuals(pts, result.sigma, out / "fig_residuals.png")
@@ -136,7 +142,9 @@ def write_report(result, out_dir, extra_sections: list[str] | None = None) -> Pa
          f"Fitted: {', '.join(result.fit_labels)}. Held out: {', '.join(result.validate_labels) or 'none'}"
          + (" (and each fitted heating rate in turn, leave-one-rate-out)" if len(result.fit_labels) > 1 else "")
          + f". T_ref = {result.T_ref_K:.0f} K. "
-         f"Forward model: reduced. Run time {result.timing_s.get('loop', 0):.0f} s.", "",
+         f"Forward model of the search: reduced"
+         + ("; the reported numbers: DEM runs (first table)" if dem is not None else " (no DEM stage run)")
+         + f". Run time {result.timing_s.get('loop', 0) + (dem.wall_s if dem is not None else 0):.0f} s.", "",
          "## Result", ""]
     if result.chosen:
         L.append(f"**Effect(s) found: {', '.join(result.chosen)}.**")
@@ -148,33 +156,38 @@ def write_report(result, out_dir, extra_sections: list[str] | None = None) -> Pa
         pars = ", ".join(f"{p} = {result.final.values[f'{name}{SEP}{p}']:.4g} {s['unit']}"
                          + ("" if p in e.fitted else " (kept, A62)") for p, s in e.parameters.items())
         L += [f"- **{name}** ({e.where}): {e.physics} Source: {e.source}. Fitted: {pars}."]
-    L += ["", "## Before / after", "",
-          "RMSE and max |Δρ_rel| of model − measured per curve, baseline (no effect) and after (chosen effects).", "",
-          _md(table), "",
+    if dem is not None:
+        from .confirm import dem_section
+        dem.points.to_csv(out / "dem_points.csv", index=False)
+        L += [""] + dem_section(result, dem)
+    L += ["", "## Before / after, reduced model (the search)" if dem is not None else "## Before / after", "",
+          "RMSE and max |Δρ_rel| of model − measured per curve, baseline (no effect) and after (chosen effects)"
+          + (", reduced model (solid lines of the figure; DEM dashed)." if dem is not None else "."), "",
+          md_table(table), "",
           ("Leave-one-rate-out held-out RMSE over the fitted curves" if len(result.fit_labels) > 1 else
            "Held-out RMSE used for the choice (one fitted curve: the validation curves)")
           + f": before {result.heldout_rmse[result.baseline.model.label]:.4f}, "
           f"after {result.heldout_rmse[result.final.model.label]:.4f}.", "",
           "![measured vs model](fig_curves.png)", "", "![residuals](fig_residuals.png)", "",
-          "## Parameters", "", "Baseline:", "", _md(_param_rows(result.baseline)), "",
-          "After:", "", _md(_param_rows(result.final)), "",
+          "## Parameters", "", "Baseline:", "", md_table(_param_rows(result.baseline)), "",
+          "After:", "", md_table(_param_rows(result.final)), "",
           f"T_ref_K = {result.T_ref_K:.0f} K (fixed). Uncertainties: lmfit covariance scaled by the reduced "
           "chi-square; widened by sqrt(n / n_eff) for correlated points (A59).", "",
           "## Residual: noise or systematic?", ""]
     for which, d in (("baseline", result.diagnostics_before), ("after", result.diagnostics_after)):
         L += [f"**{which}** — {d['verdict']}. n = {d['n']} points, counted as n_eff = {d['n_eff']:.1f} independent "
               f"(lag-1 autocorrelation, A59); chi-square {d['chi2']:.1f} on {d['dof']:.1f} dof (p = {d['p_chi2']:.2g}).", "",
-              _md(d["per_curve"]), ""]
+              md_table(d["per_curve"]), ""]
         if len(d["trends"]):
-            L += ["Trends of the residual (OLS, HAC errors):", "", _md(d["trends"]), ""]
+            L += ["Trends of the residual (OLS, HAC errors):", "", md_table(d["trends"]), ""]
     L += ["## Candidates", "",
           "Each candidate refitted with the calibrated parameters; accepted when the held-out RMSE falls to "
           "≤ 0.8× and BIC by ≥ 6 (A62). n_eff per round: " + ", ".join(f"{n:.1f}" for n in result.n_eff) + ".", ""]
     for i, r in enumerate(result.rounds, 1):
         cols = ["model", "k", "rmse_fit", "heldout_rmse", "heldout_ratio", "d_aic", "d_bic", "akaike_weight", "accepted"]
-        L += [f"Round {i}:", "", _md(r[cols]), ""]
+        L += [f"Round {i}:", "", md_table(r[cols]), ""]
     L += ["Candidate library (data/effects.toml):", "",
-          _md(pd.DataFrame([{"effect": e.name, "where": e.where, "physics": e.physics, "source": e.source}
+          md_table(pd.DataFrame([{"effect": e.name, "where": e.where, "physics": e.physics, "source": e.source}
                             for e in effects.values()])), ""]
     L += list(extra_sections or [])
     path = out / "report.md"
