@@ -4,6 +4,7 @@
 # 1400 degC / 30 min / 30 MPa (examples/hot_press/in.cycle) on NP MPI ranks, and its report.
 #   ./run-example.sh [OUTPUT_DIR]            (default out/hot_press; NP=2, SCALE=1, SEED=1)
 #   NP=2 SCALE=0.3 ./run-example.sh out/small   (a reduced specimen: faster, see README)
+#   DENSE=0 ./run-example.sh                  (the loose start at 0.60 instead of the dense one, A32)
 # Extra cycle variables pass through CYCLE_VARS, e.g. CYCLE_VARS="-var Ts 1350"; LIGGGHTS_BIN another binary.
 # The material table is MATERIALS (default examples/materials/nial_al2o3.toml); its include is written to
 # OUT/materials.in. While the cycle runs, one line shows its stage, T, rho_rel, elapsed time and ETA
@@ -14,6 +15,7 @@ out=$(realpath -m "${1:-$repo/out/hot_press}")
 np=${NP:-2}
 scale=${SCALE:-1}
 seed=${SEED:-1}
+dense=${DENSE:-1}      # 1: the paper's densely packed start (generate --dense, A32); 0: the loose packing at 0.60
 py=${PYTHON:-python3}
 materials=$(realpath "${MATERIALS:-$repo/examples/materials/nial_al2o3.toml}")
 bash "$repo/scripts/setup.sh"
@@ -24,9 +26,11 @@ liggghts=${LIGGGHTS_BIN:-$repo/build/bin/liggghts}
 
 spec="$out/specimen"
 if [ ! -f "$spec/dense.data" ]; then
-  echo "== specimen (Table 1, scale $scale, seed $seed) -> $spec"
+  echo "== specimen (Table 1, scale $scale, seed $seed$([ "$dense" = 1 ] && echo ", dense")) -> $spec"
+  dense_arg=()
+  [ "$dense" = 1 ] && dense_arg=(--dense)
   "$py" -m liggghts_sinter generate --out "$spec" --scale "$scale" --seed "$seed" --mass-scale 1e10 --np "$np" \
-      --materials "$materials" --liggghts "$liggghts"
+      --materials "$materials" --liggghts "$liggghts" "${dense_arg[@]}"
 fi
 
 echo "== hot-press cycle on $np rank(s) -> $out (screen output: $out/screen.txt)"

@@ -44,7 +44,7 @@ def test_run_example_script_on_a_small_specimen(tmp_path):
     """The README's main command end to end (set-up check, specimen, cycle on 1 rank, report),
     on a reduced specimen and a short, cool schedule so that it takes about a minute."""
     env = {**mpi_env(), "NP": "1", "SCALE": "0.1", "SEED": "4", "PYTHON": sys.executable,
-           "LIGGGHTS_SINTER_SKIP_PIP": "1",
+           "LIGGGHTS_SINTER_SKIP_PIP": "1", "DENSE": "0",
            "CYCLE_VARS": "-var Ts 800 -var ts 2 -var heat 50 -var cool 50"}
     res = subprocess.run(["bash", str(REPO / "run-example.sh"), str(tmp_path / "out")], env=env, capture_output=True,
                          text=True, timeout=900)

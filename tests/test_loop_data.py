@@ -187,3 +187,11 @@ def test_loop_without_a_liggghts_binary_stops_before_the_search(tmp_path, capsys
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("ERROR: ") and "--dem-confirm 0" in err[0], err
     assert not (tmp_path / "o" / "report.md").exists()
+
+
+@pytest.mark.parametrize("args, words", [(["--dem-confirm", "-0.1"], "--dem-confirm must be >= 0"),
+                                         (["--dem-jobs", "0"], "--dem-jobs must be >= 1")])
+def test_loop_dem_options_out_of_range(tmp_path, capsys, args, words):
+    assert cli(["loop", str(ALUMINA_DS), "--out", str(tmp_path / "o")] + args) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("ERROR: ") and words in err[0], err

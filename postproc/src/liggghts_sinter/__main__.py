@@ -356,6 +356,10 @@ def _loop(args) -> int:
     from .loop.select import run_loop
     try:
         ds = load_dataset(args.dataset)
+        if args.dem_confirm < 0:
+            raise ValueError(f"--dem-confirm must be >= 0 (0: no DEM stage), got {args.dem_confirm}")
+        if args.dem_jobs < 1:
+            raise ValueError(f"--dem-jobs must be >= 1, got {args.dem_jobs}")
         if args.dem_confirm > 0:                     # before the search: the DEM stage needs the binary
             from .specimen.generator import liggghts_binary
             try:
@@ -367,14 +371,15 @@ def _loop(args) -> int:
                        max_nfev=args.max_nfev,
                        posterior={"steps": args.posterior} if args.posterior > 0 else None)
         stage = None
-        if args.dem_confirm < 0:
-            raise ValueError(f"--dem-confirm must be >= 0 (0: no DEM stage), got {args.dem_confirm}")
         if args.dem_confirm > 0:
             from .loop.confirm import DEM_TIME_SCALE, dem_confirm
-            if args.dem_jobs < 1:
-                raise ValueError(f"--dem-jobs must be >= 1, got {args.dem_jobs}")
-            stage = dem_confirm(res, args.dem_confirm, args.out, jobs=args.dem_jobs, liggghts=args.liggghts,
-                                time_scale=args.dem_time_scale or DEM_TIME_SCALE)
+            try:
+                stage = dem_confirm(res, args.dem_confirm, args.out, jobs=args.dem_jobs, liggghts=args.liggghts,
+                                    time_scale=args.dem_time_scale or DEM_TIME_SCALE)
+            except (ValueError, RuntimeError) as exc:    # the search's report stays, marked, then the error
+                write_report(res, args.out, ["## DEM stage failed", "", f"`{exc}`", "",
+                                             "The numbers of this report are the reduced model's."])
+                raise RuntimeError(f"the loop's DEM stage failed (the search's report: {args.out}/report.md): {exc}") from None
         path = write_report(res, args.out, dem=stage)
     except (ValueError, RuntimeError, OSError) as exc:
         return _fail(exc)

@@ -196,7 +196,11 @@ def _map_shift(dataset, curves, dem_curves, values, effects, key) -> dict:
         for c, d in zip(curves, dem_curves):
             v = dict(values, green_density=float(np.clip(d.relative_density.iloc[0], 0.3, 0.949)))
             v[key] = values[key] + s
-            out.append(predict(c, system, v, effects).relative_density.to_numpy() - d.relative_density.to_numpy())
+            try:
+                model = predict(c, system, v, effects).relative_density.to_numpy()
+            except ValueError:            # a shift the kernel refuses (a constant beyond its bound): no match
+                model = np.full(len(d), np.inf)
+            out.append(model - d.relative_density.to_numpy())
         return np.concatenate(out)
 
     rms = lambda x: float(np.sqrt(np.mean(x ** 2)))   # noqa: E731

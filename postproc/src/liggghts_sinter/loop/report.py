@@ -71,7 +71,7 @@ def _plot_curves(points, dense, path, dem_points=None):
             if dem_points is not None:
                 g = dem_points[dem_points.curve == label]
                 ax.plot(g[x] * f, g[f"{which}_dem"], "--", color=colours[i % 10], lw=1.0,
-                        label=f"{label} DEM" if i == 0 else None)
+                        label="DEM (dashed)" if i == 0 else None)
         ax.set_xlabel(xlabel)
         ax.set_title("baseline (no effect)" if which == "before" else "after (chosen effects)")
     axes[0].set_ylabel("relative density")
