@@ -195,3 +195,23 @@ def test_loop_dem_options_out_of_range(tmp_path, capsys, args, words):
     assert cli(["loop", str(ALUMINA_DS), "--out", str(tmp_path / "o")] + args) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("ERROR: ") and words in err[0], err
+
+
+def test_space_mapping_recovers_a_known_shift():
+    """The mapping's refit on curves the reduced model made 0.7 decades slower returns s = -0.7
+    (within 5e-3), also when the search range reaches constants the
+    kernel refuses (3Y-TZP's D0gb bound)."""
+    from liggghts_sinter.loop.calibrate import predict, start_values
+    from liggghts_sinter.loop.confirm import _map_shift
+    from liggghts_sinter.loop.synthetic import rate_for_density
+    for path in (ALUMINA_DS, REPO / "examples" / "measured" / "3ytzp" / "dataset.toml"):
+        ds = load_dataset(path)
+        curves = ds.curves[:2]
+        values = start_values(ds, 1500.0)
+        key = f"log10_dD0_ref_{ds.pair}"          # values at which the first curve ends at 0.85
+        values[key] = rate_for_density(ds.system(), curves[0].schedule, values, key, 0.85)
+        slower = dict(values, **{key: values[key] - 0.7})
+        dems = [predict(c, ds.system(), slower, {}) for c in curves]
+        mp = _map_shift(ds, curves, dems, values, {}, key)
+        assert abs(mp["shift"] + 0.7) < 5e-3 and abs(mp["green_shift"]) < 1e-3, mp
+        assert mp["rmse_mapped"] < 1e-3 and mp["rmse_unmapped"] > 0.02, mp

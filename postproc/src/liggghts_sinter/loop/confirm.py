@@ -4,8 +4,8 @@ The reduced model drives the search (milliseconds a curve); it does not densify 
 DEM specimen does. So the calibrated values are carried over to DEM by an input space mapping
 (Bandler et al., IEEE Trans. MTT 42 (1994) 2536): for each reported model (baseline, final)
 1. *map*: DEM runs with the reduced model's values p on the fitted curves give D(p); the reduced
-   model is refitted to D(p) in the calibrated pair's log10_dD0_ref only (its green density
-   set to the DEM curve's first point), which gives the shift s = Δlog10 δD0 that makes the
+   model is refitted to D(p) in the calibrated pair's log10_dD0_ref and its green density
+   (bounded least squares), which gives the shift s = Δlog10 δD0 that makes the
    reduced model densify like the DEM specimen (reported beside it: the offset of the DEM curve's
    first point against the specimen's packing fraction, i.e. densification before the data);
 2. *run*: DEM with log10_dD0_ref − s on every fitted and held-out curve: the before/after table
@@ -56,6 +56,7 @@ TABLE1_MASS_SCALE = 1e10   # the cycle's scaling for Table 1 sizes (A30)
 TABLE1_DT_REAL = 5e-11
 TABLE1_SKIN_M = 5e-7
 SHIFT_BOUND = 4.0          # |s| of the mapping in decades of delta D0gb
+GREEN_SHIFT_BOUND = 0.05   # |shift| of the reduced model's green density in the mapping
 OFFSET_TOLERANCE = 0.005   # a DEM curve starting farther from the fit's green density gets a specimen at phi - offset
 
 
@@ -187,27 +188,33 @@ def _specimen(folder, dataset, powder, phi, scale, seed, liggghts) -> Path:
 
 
 def _map_shift(dataset, curves, dem_curves, values, effects, key) -> dict:
-    """The shift s of ``key`` that makes the reduced model reproduce the DEM curves (green
-    density = each DEM curve's first point), and the RMSE before and after it."""
+    """The shift s of ``key`` (and, beside it, of the green density) that makes the reduced model
+    reproduce the DEM curves: bounded least squares; the RMSE before and after it."""
     system = dataset.system()
+    g = float(values.get("green_density", dataset.green_density))
 
-    def resid(s):
+    def resid(x):
+        s, dg = x
         out = []
         for c, d in zip(curves, dem_curves):
-            v = dict(values, green_density=float(np.clip(d.relative_density.iloc[0], 0.3, 0.949)))
+            v = dict(values, green_density=float(np.clip(g + dg, 0.3, 0.949)))
             v[key] = values[key] + s
             try:
                 model = predict(c, system, v, effects).relative_density.to_numpy()
             except ValueError:            # a shift the kernel refuses (a constant beyond its bound): no match
-                model = np.full(len(d), np.inf)
+                model = 1.0 + d.relative_density.to_numpy()
             out.append(model - d.relative_density.to_numpy())
         return np.concatenate(out)
 
     rms = lambda x: float(np.sqrt(np.mean(x ** 2)))   # noqa: E731
-    best = optimize.minimize_scalar(lambda s: rms(resid(s)), bounds=(-SHIFT_BOUND, SHIFT_BOUND), method="bounded",
-                                    options={"xatol": 1e-3})
-    return dict(shift=float(best.x), rmse_unmapped=rms(resid(0.0)), rmse_mapped=rms(resid(best.x)),
-                at_bound=bool(abs(best.x) > SHIFT_BOUND - 0.01))
+    dg0 = float(np.mean([d.relative_density.iloc[0] for d in dem_curves])) - float(
+        np.mean([predict(c, system, values, effects).relative_density.iloc[0] for c in curves]))
+    start = min((np.array([s0, np.clip(dg0, -GREEN_SHIFT_BOUND, GREEN_SHIFT_BOUND)]) for s0 in np.arange(-3.0, 3.01, 1.0)),
+                key=lambda x: rms(resid(x)))              # coarse start: the fit is not convex far out
+    best = optimize.least_squares(resid, start, bounds=([-SHIFT_BOUND, -GREEN_SHIFT_BOUND], [SHIFT_BOUND, GREEN_SHIFT_BOUND]),
+                                  x_scale=[0.1, 0.005], xtol=1e-6)
+    return dict(shift=float(best.x[0]), green_shift=float(best.x[1]), rmse_unmapped=rms(resid([0.0, 0.0])),
+                rmse_mapped=rms(resid(best.x)), at_bound=bool(abs(best.x[0]) > SHIFT_BOUND - 0.01))
 
 
 def dem_confirm(result, scale: float, out_dir, seed: int = 4, ranks: int = 1, jobs: int = 2,
@@ -318,7 +325,8 @@ def dem_section(result, stage) -> list[str]:
     from .report import md_table
     table, runs = dem_tables(result, stage)
     st = stage.settings
-    maps = pd.DataFrame([{"model": k, "shift Δlog10 δD0": m["shift"], "first point − φ": m["offset"],
+    maps = pd.DataFrame([{"model": k, "shift Δlog10 δD0": m["shift"], "reduced green shift": m["green_shift"],
+                          "DEM first point − φ": m["offset"],
                           "specimen φ": m["phi"], "reduced vs DEM RMSE, unmapped": m["rmse_unmapped"],
                           "mapped": m["rmse_mapped"], "at bound": "yes" if m["at_bound"] else "-"}
                          for k, m in stage.mapping.items()])
@@ -338,6 +346,6 @@ def dem_section(result, stage) -> list[str]:
         L += [f"Halving the time scale ({h['model']}, {h['curve']}) moves the final ρ_rel by {h['change']:.4f} "
               f"({'< 0.005: converged' if h['ok'] else '>= 0.005: NOT converged in the time scale'})."]
     L += ["", "Space mapping, reduced model → DEM (DEM at the reduced model's values on the fitted curves; the "
-          "reduced model refitted to them in log10 δD0 only):", "", md_table(maps), "",
+          "reduced model refitted to them in log10 δD0 and its green density):", "", md_table(maps), "",
           "DEM runs (`dem/`, curves in `dem_points.csv`):", "", md_table(runs), ""]
     return L
