@@ -35,7 +35,6 @@ HALVING_TOLERANCE = 0.005      # halving the time scale may move the final rho_r
 # g P strain_rate / rate_max, a tensile stress against the sintering stress; with the cycle's 30 MPa
 # it was 1-3.5 MPa at time scale 4000 (0.3 um alumina at 20 C/min ended at 0.71 instead of 0.90),
 # with 1 MPa 0.1 MPa; 0.3 MPa rings (A55)
-SERVO_PRESSURE_SCALE_MPA = 30.0
 SERVO_PRESSURELESS_SCALE_MPA = 1.0
 # ke_el is undefined while nothing is loaded: the quasi-static check skips this first share of the run
 KE_EL_SKIP = 0.05
@@ -155,7 +154,7 @@ def simulate_dem(schedule: Schedule, material_toml, specimen, params: dict | Non
                      p_program=programs["pressure"], effects=out / "effects.in", time_scale=time_scale,
                      mass_scale=mass_scale, dt_real=dt_real, n_thermo=n_thermo, skin=skin,
                      pscale=(SERVO_PRESSURELESS_SCALE_MPA if schedule.pressureless else
-                             max(SERVO_PRESSURE_SCALE_MPA, float(np.max(schedule.pressure_points[1])))) * 1e6,
+                             float(np.max(schedule.pressure_points[1]))) * 1e6,
                      servo_integral=0 if schedule.pressureless else 1,
                      lateral="free" if schedule.pressureless else "open")
     for key in pair_keys(types):
