@@ -41,13 +41,13 @@ from scipy import optimize
 
 from .. import materials
 from .calibrate import SEP, predict
+from .dem import START_MAX_C as ROOM_MAX_C     # a schedule starting at or below it needs no preheating ramp
 from .measurement import apply_measurement
 from .schedule import Schedule
 
 __all__ = ["dem_powder", "dem_schedule", "dem_confirm", "DemStage", "ROOM_C", "DEM_TIME_SCALE"]
 
 ROOM_C = 20.0              # the DEM specimen's radii are at room temperature
-ROOM_MAX_C = 50.0          # a schedule that starts at or below this needs no preheating ramp (loop.dem)
 LOADING_S = 300.0          # pressed schedules: the load ramps up at room temperature in 5 min (in.cycle's loading)
 DEM_TIME_SCALE = 4000.0    # hot time scale of the DEM stage (cold: 10x); ke_el checked in every run
 REFERENCE_RATE = 5.0       # K/min: a pressureless curve heated faster runs at DEM_TIME_SCALE x REFERENCE_RATE / rate
