@@ -20,7 +20,8 @@ namespace SinterLaw {
 // One entry per constant: property name, meaning, allowed range (lo inclusive unless lo_open,
 // hi inclusive), whether it is an on/off switch (0 or 1). The upper bounds reject only what no
 // material has (docs/inputs.md gives each bound's reason): atomic volumes are 1e-30 - 1e-28 m^3,
-// D0gb <= ~10 m^2/s (1e7 leaves room for a D0gb x S scaling of A9, the tests use 1e5), dH_gb <= 1e6 J/mol, grain
+// D0gb follows a fitted dH_gb (3Y-TZP: dH 660 kJ/mol gives D0gb ~ 3e6 m^2/s, the DEM stage's mapping up
+// to 4 decades more: 1e12, A69), dH_gb <= 1e6 J/mol, grain
 // boundaries are ~1 nm wide, surface energies <= ~3 J/m^2, and no solid sinters above 5000 K.
 struct ConstantSpec {
   const char *name;
@@ -35,7 +36,7 @@ enum Constant { OMEGA, D0GB, DHGB, DELTA, GAMMA_S, PSI, T_ACT, DRIVE, NECK_FLOOR
 
 static const ConstantSpec CONSTANTS[N_CONSTANTS] = {
   {"sinterAtomicVolume",          "mean atomic volume Omega [m^3], Eq. (9)",                0.0, 1e-27, true,  false},
-  {"sinterDiffusionPrefactor",    "pre-exponential factor D0gb [m^2/s], Eq. (10)",          0.0, 1e7,   true,  false},
+  {"sinterDiffusionPrefactor",    "pre-exponential factor D0gb [m^2/s], Eq. (10)",          0.0, 1e12,   true,  false},
   {"sinterActivationEnthalpy",    "activation enthalpy dH_gb [J/mol], Eq. (10)",            0.0, 2e6,   false, false},
   {"sinterBoundaryWidth",         "grain boundary width delta [m], Eq. (9)",                0.0, 1e-8,  true,  false},
   {"sinterSurfaceEnergy",         "surface energy gamma_s [J/m^2], Eq. (11)",               0.0, 10.0,  false, false},

@@ -190,7 +190,8 @@ def test_loop_without_a_liggghts_binary_stops_before_the_search(tmp_path, capsys
 
 
 @pytest.mark.parametrize("args, words", [(["--dem-confirm", "-0.1"], "--dem-confirm must be >= 0"),
-                                         (["--dem-jobs", "0"], "--dem-jobs must be >= 1")])
+                                         (["--dem-jobs", "0"], "--dem-jobs must be >= 1"),
+                                         (["--dem-iterations", "0"], "--dem-iterations must be >= 1")])
 def test_loop_dem_options_out_of_range(tmp_path, capsys, args, words):
     assert cli(["loop", str(ALUMINA_DS), "--out", str(tmp_path / "o")] + args) == 2
     err = capsys.readouterr().err.strip().splitlines()
@@ -215,3 +216,40 @@ def test_space_mapping_recovers_a_known_shift():
         mp = _map_shift(ds, curves, dems, values, {}, key)
         assert abs(mp["shift"] + 0.7) < 5e-3 and abs(mp["green_shift"]) < 1e-3, mp
         assert mp["rmse_mapped"] < 1e-3 and mp["rmse_unmapped"] > 0.02, mp
+
+
+def test_space_mapping_iterations_approach_the_fixed_point(monkeypatch, tmp_path):
+    """A stand-in DEM whose shift against the reduced model depends on where it runs:
+    DEM(p) = reduced(p + c(p)), c(p) = -0.7 + 0.5 (p - p*). Extraction at p_k returns c(p_k), so the
+    iteration p_k+1 = p* - c(p_k) gives (hand calculation) d_k = p_k - p* = 0, 0.7, 0.35, 0.525 ->
+    0.4667, the fixed point where DEM(p) = reduced(p*)."""
+    from types import SimpleNamespace
+    from liggghts_sinter.loop import confirm
+    from liggghts_sinter.loop.calibrate import predict, start_values
+    from liggghts_sinter.loop.synthetic import rate_for_density
+    import liggghts_sinter.specimen.generator as generator
+    ds = load_dataset(ALUMINA_DS)
+    curves = ds.curves[:2]
+    key = f"log10_dD0_ref_{ds.pair}"
+    best = start_values(ds, 1500.0)
+    best[key] = rate_for_density(ds.system(), curves[0].schedule, best, key, 0.85)
+
+    def fake_dem(curve, material, values, effects, specimen, out, powder, time_scale, liggghts, ranks):
+        d = values[key] - best[key]
+        df = predict(curve, ds.system(), dict(values, **{key: values[key] - 0.7 + 0.5 * d}), effects)
+        return df[["time_s", "relative_density"]], 0.0, 0.0
+
+    monkeypatch.setattr(confirm, "_run_dem", fake_dem)
+    monkeypatch.setattr(confirm, "_specimen", lambda *a, **k: tmp_path)
+    monkeypatch.setattr(generator, "liggghts_binary", lambda *a, **k: tmp_path)
+    fit = SimpleNamespace(values=best, effects=lambda: {})
+    points = pd.concat([pd.DataFrame({"curve": c.label, "time_s": c.data.time_s}) for c in curves], ignore_index=True)
+    result = SimpleNamespace(dataset=ds, fit_labels=[curves[0].label], validate_labels=[curves[1].label],
+                             baseline=fit, final=fit, chosen=[], points=points)
+    for iterations, shifts in ((1, [-0.7]), (3, [-0.7, -0.35, -0.525])):
+        stage = confirm.dem_confirm(result, 0.1, tmp_path, iterations=iterations, halving=False, log=lambda *a: None)
+        got = [it["shift"] for it in stage.mapping["before"]["iterations"]]
+        np.testing.assert_allclose(got, shifts, atol=0.01)
+        assert stage.mapping["before"]["shift"] == pytest.approx(shifts[-1], abs=0.01)
+        steps = [r.step for r in stage.runs]
+        assert steps.count("run") == 2 and steps.count("map") == 1 and len(steps) == 3 + (iterations - 1)

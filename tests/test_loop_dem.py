@@ -69,3 +69,29 @@ def test_short_run_with_every_effect(tmp_path):
     assert curve["p_zz_MPa"].iloc[-1] == pytest.approx(curve["p_set_MPa"].iloc[-1], rel=0.05)
     assert curve["relative_density"].iloc[-1] > curve["relative_density"].iloc[0]
     assert curve.attrs["quasi_static"], curve.attrs
+
+
+@pytest.mark.slow
+def test_schedule_run_reproduces_the_cycle_curve(tmp_path):
+    """The loop's DEM forward model (lammps/in.schedule, run as the DEM stage runs it) and the cycle
+    (examples/hot_press/in.cycle, which made the paper case's cycle_1400C.csv by
+    make_cycle_curves.sh) are two scripts of one process: on the cycle's specimen (scale 0.1, seed 4,
+    phi 0.60) with the table's own values the run lies on the shipped curve. Measured: RMSE 0.0025,
+    0.648 against 0.660 after the loading, then within 0.0045 from 800 degC to the end of the hold."""
+    from liggghts_sinter.loop import confirm
+    from liggghts_sinter.loop.dataset import load_dataset
+    from liggghts_sinter.specimen.generator import generate
+    ds = load_dataset(REPO / "examples" / "measured" / "nial_al2o3_paper" / "dataset.toml")
+    powder = confirm.dem_powder(ds)
+    assert powder["f"] == pytest.approx(1.0) and powder["mass_scale"] == pytest.approx(1e10)   # as the cycle's specimen
+    res = generate(tmp_path / "specimen", ds.material, scale=0.1, seed=4, mass_scale=1e10, log=lambda *a: None,
+                   liggghts=liggghts_binary())
+    assert res["ok"]
+    curve = ds.curve("1400C")
+    df, ke, _ = confirm._run_dem(curve, ds.material, {}, {}, tmp_path / "specimen", tmp_path / "run", powder,
+                                 4000.0, str(liggghts_binary()), 1)
+    measured = curve.data.relative_density.to_numpy()
+    diff = df.relative_density.to_numpy() - measured
+    hot = (curve.data.temperature_C >= 800).to_numpy()
+    assert float(np.sqrt(np.mean(diff ** 2))) < 0.006, diff
+    assert float(np.abs(diff[hot]).max()) < 0.01, diff[hot]

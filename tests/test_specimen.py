@@ -13,6 +13,7 @@ from scipy.spatial import cKDTree
 import liggghts_sinter
 from liggghts_sinter import specimen as sp
 from liggghts_sinter.__main__ import main as cli
+from liggghts_sinter.readers import read_data_box
 from harness import MATERIALS, liggghts_binary, material_table
 
 PHASES = {p["name"]: p for p in sp.TABLE1_PHASES}
@@ -215,6 +216,68 @@ def test_script_defaults_follow_the_python_rules(tmp_path):
     assert sp.rayleigh_time(al2o3["min"] * 1e-6, al2o3["density"], al2o3["E"], al2o3["nu"]) == pytest.approx(3.34e-10, rel=0.01)
 
 
+# --- (d2) dilution of a jammed specimen (A69) ------------------------------------------------------
+
+def _lattice_specimen(folder, n=12, a=1e-6, ceramic_every=5):
+    """A simple cubic lattice of touching spheres (diameter a) in its periodic box: packing fraction
+    pi/6 and coordination 6 exactly; every ``ceramic_every``-th site type 2, the rest type 1."""
+    g = (np.arange(n) + 0.5) * a
+    pos = np.array(np.meshgrid(g, g, g, indexing="ij")).reshape(3, -1).T
+    types = np.where(np.arange(len(pos)) % ceramic_every == 0, 2, 1)
+    folder.mkdir(parents=True, exist_ok=True)
+    box = [(0.0, n * a)] * 3
+    sp.write_data(folder / "dense.data", box, pos, np.full(len(pos), a), types, {1: 5900.0, 2: 3970.0})
+    mass = np.pi / 6 * a ** 3 * np.where(types == 2, 3970.0, 5900.0)
+    lines = ["ITEM: TIMESTEP", "7", "ITEM: NUMBER OF ATOMS", str(len(pos)), "ITEM: BOX BOUNDS pp pp pp"]
+    lines += [f"0 {n * a:.16g}"] * 3 + ["ITEM: ATOMS id type x y z radius mass"]
+    lines += [f"{i + 1} {t} {x:.16g} {y:.16g} {z:.16g} {a / 2:.16g} {m:.16g}"
+              for i, (t, (x, y, z), m) in enumerate(zip(types, pos, mass))]
+    (folder / "dense.dump").write_text("\n".join(lines) + "\n")
+    (folder / "dense.restart").write_text("stale")
+    return pos, types
+
+
+def test_dilution_of_a_lattice_hits_the_target_and_keeps_the_fractions(tmp_path):
+    """Sites kept at random with probability p keep on average 6 p of their 6 touching neighbours
+    (hand calculation); the packing fraction lands within one sphere of the target, each type's
+    volume share stays."""
+    from liggghts_sinter.specimen.dilution import dilute_specimen
+    pos, types = _lattice_specimen(tmp_path)
+    phi_jam, phi = np.pi / 6, 0.30
+    res = dilute_specimen(tmp_path, phi, seed=3)
+    assert res["jammed_phi"] == pytest.approx(phi_jam, rel=1e-9)
+    _, _, kept = liggghts_sinter.read_dump_last(tmp_path / "dense.dump")
+    box = read_data_box(tmp_path / "dense.data")
+    sphere = np.pi / 6 * 1e-18 / np.prod(box[:, 1] - box[:, 0])       # one sphere's share of the box
+    checks = sp.analyse_specimen(tmp_path / "dense.dump", box)
+    assert abs(checks["packing_fraction"] - phi) <= sphere
+    assert len(kept) == res["kept"] and res["kept"] + res["removed"] == len(pos)
+    share = lambda t: np.mean(t == 2)                                  # noqa: E731  equal spheres: volume share = count share
+    assert share(kept.type.to_numpy()) == pytest.approx(share(types), abs=2 / len(kept))
+    p = phi / phi_jam
+    assert checks["coordination"] == pytest.approx(6 * p, abs=0.15)   # std of the mean ~0.03 here
+    assert (tmp_path / "jammed.dump").exists() and (tmp_path / "jammed.restart").exists()
+    assert not (tmp_path / "dense.restart").exists(), "the jammed restart must not pass as the diluted specimen"
+    # the kept particles did not move
+    jam = {tuple(np.round(x, 12)) for x in pos}
+    assert all(tuple(np.round(x, 12)) in jam for x in kept[["x", "y", "z"]].to_numpy())
+
+
+def test_dilution_refuses_a_denser_target(tmp_path):
+    from liggghts_sinter.specimen.dilution import dilute_specimen
+    _lattice_specimen(tmp_path, n=4)
+    with pytest.raises(ValueError, match="phi 0.6 must be in"):
+        dilute_specimen(tmp_path, 0.6, seed=1)
+    assert (tmp_path / "dense.restart").exists(), "a refused dilution leaves the specimen alone"
+
+
+@pytest.mark.parametrize("args", [["--dilute"], ["--dilute", "--dense", "--phi", "0.4"]])
+def test_cli_dilute_needs_phi(tmp_path, capsys, args):
+    assert cli(["generate", "--out", str(tmp_path / "s"), "--materials", str(TABLE), *args]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("ERROR:") and "--dilute needs --phi" in err[0]
+
+
 # --- (e) LIGGGHTS compaction end to end -----------------------------------------------------------
 
 def _check_dense(folder, res, loose_sizes, phi=0.60):
@@ -248,6 +311,22 @@ def test_reduced_specimen_compaction_two_ranks_mass_scaled(tmp_path):
                       **_liggghts())
     assert res["dt"] == pytest.approx(10 * sp.time_step(pd.read_csv(tmp_path / "sizes.csv"), COMPOSITE), rel=1e-9)
     _check_dense(tmp_path, res, pd.read_csv(tmp_path / "sizes.csv"))
+
+
+def test_diluted_specimen_holds_together(tmp_path):
+    """generate(dilute=True) below DILUTE_BELOW_PHI (Table 1 Al2O3): on target, connected
+    (coordination well above the contracted gas's ~2), safe in its box pressed to rho_max."""
+    al2o3 = [dict(PHASES["Al2O3"], volume_fraction=1.0)]
+    res = sp.generate(tmp_path, TABLE, al2o3, scale=0.05, seed=4, phi=0.45, log=lambda *a: None, dilute=True, **_liggghts())
+    assert res["ok"] and abs(res["packing_fraction"] - 0.45) <= sp.DILUTE_TOLERANCE
+    assert res["dilution"]["jammed_phi"] > 0.62 and res["coordination"] > 3.0
+    _, _, atoms = liggghts_sinter.read_dump_last(tmp_path / "dense.dump")
+    box = read_data_box(tmp_path / "dense.data")
+    L = box[:, 1] - box[:, 0]
+    solid = float(np.sum(4 / 3 * np.pi * atoms.radius.to_numpy() ** 3))
+    r1, r2 = np.sort(atoms.radius.to_numpy())[-2:]
+    chk = sp.box_safety.periodic_image_check(L, solid, r1, r2, expansion=res["periodic_images"]["expansion"])
+    assert chk["safe"], chk
 
 
 @pytest.mark.slow

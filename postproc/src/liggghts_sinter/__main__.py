@@ -46,6 +46,9 @@ def _generate_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--dense", action="store_true",
                    help="the densely packed specimen of Sec. 3.1 (A32): contract to --phi-start, then on in steps of "
                         "0.005 until the frictionless packing jams (settled pressure >= --jam-pressure), one step back, relax")
+    p.add_argument("--dilute", action="store_true",
+                   help="a loose specimen that holds together (A69): the dense specimen of more particles, then "
+                        "particles removed at random down to --phi (required, below --phi-start)")
     from .specimen.generator import DENSE_PHI_START, JAM_PRESSURE
     p.add_argument("--phi-start", type=float, default=DENSE_PHI_START,
                    help=f"with --dense: packing fraction of the first contraction (default {DENSE_PHI_START}, random "
@@ -82,12 +85,14 @@ def _generate(args) -> int:
     try:
         table1 = specimen.table1_phases(materials.load(args.materials))
         phases = specimen.select_phases(args.phases or [p["type"] for p in table1], dict(args.size_file), table1)
+        if args.dilute and (args.dense or args.phi is None):
+            raise ValueError("--dilute needs --phi (the packing fraction to dilute to) and excludes --dense")
         res = specimen.generate(args.out, args.materials, phases, scale=args.scale, seed=args.seed,
                                 phi_loose=args.phi_loose, mass_scale=args.mass_scale,
                                 phi=args.phi if args.phi is not None else (specimen.DENSE_PHI_MAX if args.dense else 0.60),
                                 jam_pressure=args.jam_pressure if args.dense else 0.0, phi_start=args.phi_start,
                                 compact=args.compact, nprocs=args.np, ncell=args.ncell, gap=args.contact_gap,
-                                liggghts=args.liggghts, rho_max=args.rho_max)
+                                liggghts=args.liggghts, rho_max=args.rho_max, dilute=args.dilute)
     except (ValueError, RuntimeError, OSError) as exc:
         return _fail(exc)
     verdict = ("all checks passed" if res["ok"] else "CHECKS FAILED") if args.compact else "sizes and loose packing only"
@@ -346,6 +351,9 @@ def _loop_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--dem-jobs", type=int, default=2, help="DEM runs at a time (default 2, one core each)")
     p.add_argument("--dem-time-scale", type=float, default=None,
                    help="hot time scale of the DEM runs (default 4000; cold 10x)")
+    p.add_argument("--dem-iterations", type=int, default=1, metavar="N",
+                   help="space-mapping iterations (default 1; each further one re-extracts the shift from DEM runs "
+                        "at the mapped values on the fitted curves, A68)")
     p.add_argument("--liggghts", metavar="PATH", help="LIGGGHTS binary of the DEM stage (default: env LIGGGHTS_BIN, "
                                                       "else liggghts on PATH)")
 
@@ -360,6 +368,8 @@ def _loop(args) -> int:
             raise ValueError(f"--dem-confirm must be >= 0 (0: no DEM stage), got {args.dem_confirm}")
         if args.dem_jobs < 1:
             raise ValueError(f"--dem-jobs must be >= 1, got {args.dem_jobs}")
+        if args.dem_iterations < 1:
+            raise ValueError(f"--dem-iterations must be >= 1, got {args.dem_iterations}")
         if args.dem_confirm > 0:                     # before the search: the DEM stage needs the binary
             from .specimen.generator import liggghts_binary
             try:
@@ -375,7 +385,7 @@ def _loop(args) -> int:
             from .loop.confirm import DEM_TIME_SCALE, dem_confirm
             try:
                 stage = dem_confirm(res, args.dem_confirm, args.out, jobs=args.dem_jobs, liggghts=args.liggghts,
-                                    time_scale=args.dem_time_scale or DEM_TIME_SCALE)
+                                    time_scale=args.dem_time_scale or DEM_TIME_SCALE, iterations=args.dem_iterations)
             except (ValueError, RuntimeError) as exc:    # the search's report stays, marked, then the error
                 write_report(res, args.out, ["## DEM stage failed", "", f"`{exc}`", "",
                                              "The numbers of this report are the reduced model's."])

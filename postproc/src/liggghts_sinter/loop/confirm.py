@@ -8,6 +8,8 @@ DEM specimen does. So the calibrated values are carried over to DEM by an input 
    (bounded least squares), which gives the shift s = Δlog10 δD0 that makes the
    reduced model densify like the DEM specimen (reported beside it: the offset of the DEM curve's
    first point against the specimen's packing fraction, i.e. densification before the data);
+   With ``iterations`` N > 1 the step is repeated N − 1 times on the fitted curves (aggressive space
+   mapping): the shift s_k re-extracted from DEM runs at p_k gives p_k+1 = p* − s_k.
 2. *run*: DEM with log10_dD0_ref − s on every fitted and held-out curve: the before/after table
    of the report. The specimen is the map step's (φ = the fit's green density) unless the DEM
    curves started farther than OFFSET_TOLERANCE from the green density (a pressed curve: the
@@ -173,14 +175,16 @@ SPECIMEN_TRIES = 3         # seeds tried for a specimen that passes its checks (
 
 
 def _specimen(folder, dataset, powder, phi, scale, seed, liggghts) -> Path:
-    """A generated specimen at ``phi`` that passes its checks: ``seed``, else the next seeds."""
+    """A generated specimen at ``phi`` that passes its checks: ``seed``, else the next seeds; below
+    DILUTE_BELOW_PHI a diluted jammed one (A69)."""
+    from ..specimen.dilution import DILUTE_BELOW_PHI
     from ..specimen.generator import generate
     failed = []
     for k in range(SPECIMEN_TRIES):
         where = Path(folder) if k == 0 else Path(f"{folder}_seed{seed + k}")
         res = generate(where, dataset.material, powder["phases"], scale=scale, seed=seed + k, phi=phi,
                        mass_scale=powder["mass_scale"], variables={"skin": powder["skin"]}, log=lambda *a: None,
-                       liggghts=liggghts)
+                       liggghts=liggghts, dilute=phi < DILUTE_BELOW_PHI)
         if res["ok"]:
             return where
         failed.append(f"seed {seed + k}: " + ", ".join(c for c in ("relaxed", "isotropic", "uniform") if not res.get(c, True)))
@@ -218,7 +222,8 @@ def _map_shift(dataset, curves, dem_curves, values, effects, key) -> dict:
 
 
 def dem_confirm(result, scale: float, out_dir, seed: int = 4, ranks: int = 1, jobs: int = 2,
-                time_scale: float = DEM_TIME_SCALE, liggghts=None, halving: bool = True, log=print) -> DemStage:
+                time_scale: float = DEM_TIME_SCALE, liggghts=None, halving: bool = True, iterations: int = 1,
+                log=print) -> DemStage:
     """The DEM stage of a loop result (see the module): map, then run every curve, for the
     baseline and (when an effect was found) the final fit. ``jobs`` DEM runs at a time."""
     from ..specimen.generator import liggghts_binary
@@ -256,26 +261,45 @@ def dem_confirm(result, scale: float, out_dir, seed: int = 4, ranks: int = 1, jo
     tasks = [task(name, "map", c, "fitted", fit.values, fit, specimens[name]) for name, fit in fits.items() for c in fit_curves]
     log(f"dem: mapping, {len(tasks)} DEM runs ({jobs} at a time)")
     batch(tasks)
-    # 2. run: the mapped values on every curve (+ the final model's first fitted curve at half the time scale)
-    tasks = []
+    # 2. run: the mapped values on every curve (+ the final model's first fitted curve at half the
+    # time scale). With iterations > 1 the aggressive space-mapping step comes first, on the fitted
+    # curves only: the shift s_k re-extracted from the DEM runs at p_k gives p_{k+1} = p* - s_k (A68)
+    specs, mapped = {}, {}
     for name, fit in fits.items():
         dems = [r.curve_df for c in fit_curves for r in stage.runs if r.model == name and r.step == "map" and r.curve == c.label]
         mp = _map_shift(ds, fit_curves, dems, fit.values, fit.effects(), key)
         mp["phi"] = float(fit.values.get("green_density", ds.green_density))
         mp["offset"] = float(np.mean([d.relative_density.iloc[0] for d in dems]) - mp["phi"])
+        mp["iterations"] = [dict(shift=mp["shift"], rmse_mapped=mp["rmse_mapped"])]
         stage.mapping[name] = mp
         log(f"dem: {name}: shift {mp['shift']:+.3f} decades, first point - phi {mp['offset']:+.4f}; reduced vs DEM "
             f"RMSE {mp['rmse_unmapped']:.4f} -> {mp['rmse_mapped']:.4f}")
-        v = dict(fit.values)
-        v[key] = v[key] - mp["shift"]
-        spec = specimens[name]
+        specs[name] = specimens[name]
         if abs(mp["offset"]) > OFFSET_TOLERANCE:     # e.g. a pressed curve: the loading ramp compacts the specimen
             mp["phi"] -= mp["offset"]
-            spec = _specimen(out / name / "specimen_run", ds, powder, mp["phi"], scale, seed, liggghts)
-        tasks += [task(name, "run", c, role, v, fit, spec, phi=mp["phi"])
+            specs[name] = _specimen(out / name / "specimen_run", ds, powder, mp["phi"], scale, seed, liggghts)
+        mapped[name] = dict(fit.values, **{key: fit.values[key] - mp["shift"]})
+    for k in range(1, max(1, iterations)):
+        step = f"iteration{k}"
+        batch([task(name, step, c, "fitted", mapped[name], fit, specs[name], phi=stage.mapping[name]["phi"])
+               for name, fit in fits.items() for c in fit_curves])
+        for name, fit in fits.items():
+            dems = [r.curve_df for c in fit_curves for r in stage.runs if r.model == name and r.step == step and r.curve == c.label]
+            again = _map_shift(ds, fit_curves, dems, mapped[name], fit.effects(), key)
+            mp = stage.mapping[name]
+            mp["iterations"].append(dict(shift=again["shift"], rmse_mapped=again["rmse_mapped"]))
+            # P(D(p_k)) = p_k + s_k, so p_k - (P(D(p_k)) - p*) = p* - s_k: a fixed point of p = p* - s(p)
+            mp["shift"] = float(again["shift"])
+            mapped[name] = dict(fit.values, **{key: fit.values[key] - mp["shift"]})
+            log(f"dem: {name}: iteration {k}: shift at the mapped values {again['shift']:+.3f} decades -> "
+                f"log10 dD0 = p* {-mp['shift']:+.3f}")
+    tasks = []
+    for name, fit in fits.items():
+        tasks += [task(name, "run", c, role, mapped[name], fit, specs[name], phi=stage.mapping[name]["phi"])
                   for c, role in [(c, "fitted") for c in fit_curves] + [(c, "held-out") for c in val_curves]]
         if halving and name == list(fits)[-1]:
-            tasks.append(task(name, "halving", fit_curves[0], "fitted", v, fit, spec, time_scale / 2, phi=mp["phi"]))
+            tasks.append(task(name, "halving", fit_curves[0], "fitted", mapped[name], fit, specs[name], time_scale / 2,
+                              phi=stage.mapping[name]["phi"]))
     log(f"dem: {len(tasks)} DEM runs with the mapped values ({jobs} at a time)")
     batch(tasks)
     half = [r for r in stage.runs if r.step == "halving"]
@@ -284,7 +308,8 @@ def dem_confirm(result, scale: float, out_dir, seed: int = 4, ranks: int = 1, jo
         full = next(r for r in stage.runs if r.model == h.model and r.step == "run" and r.curve == h.curve)
         change = abs(float(h.curve_df.relative_density.iloc[-1]) - float(full.curve_df.relative_density.iloc[-1]))
         stage.halving = dict(model=h.model, curve=h.curve, change=change, ok=change < HALVING_TOLERANCE)
-    stage.runs.sort(key=lambda r: (("map", "run", "halving").index(r.step), r.model))
+    stage.runs.sort(key=lambda r: (0 if r.step == "map" else 1 if r.step.startswith("iteration") else
+                                   2 if r.step == "run" else 3, r.step, r.model))
     stage.points = _points(result, stage)
     stage.wall_s = time.time() - t_start
     return stage
@@ -325,7 +350,9 @@ def dem_section(result, stage) -> list[str]:
     from .report import md_table
     table, runs = dem_tables(result, stage)
     st = stage.settings
-    maps = pd.DataFrame([{"model": k, "shift Δlog10 δD0": m["shift"], "reduced green shift": m["green_shift"],
+    maps = pd.DataFrame([{"model": k, "shift Δlog10 δD0": m["shift"],
+                          "shift by iteration": ", ".join(f"{it['shift']:+.3f}" for it in m.get("iterations", [])),
+                          "reduced green shift": m["green_shift"],
                           "DEM first point − φ": m["offset"],
                           "specimen φ": m["phi"], "reduced vs DEM RMSE, unmapped": m["rmse_unmapped"],
                           "mapped": m["rmse_mapped"], "at bound": "yes" if m["at_bound"] else "-"}
@@ -346,6 +373,8 @@ def dem_section(result, stage) -> list[str]:
         L += [f"Halving the time scale ({h['model']}, {h['curve']}) moves the final ρ_rel by {h['change']:.4f} "
               f"({'< 0.005: converged' if h['ok'] else '>= 0.005: NOT converged in the time scale'})."]
     L += ["", "Space mapping, reduced model → DEM (DEM at the reduced model's values on the fitted curves; the "
-          "reduced model refitted to them in log10 δD0 and its green density):", "", md_table(maps), "",
+          "reduced model refitted to them in log10 δD0 and its green density; a further iteration re-extracts the "
+          "shift from DEM runs at the mapped values, p_k+1 = p* − s_k; the RMSE columns are the first "
+          "extraction's):", "", md_table(maps), "",
           "DEM runs (`dem/`, curves in `dem_points.csv`):", "", md_table(runs), ""]
     return L

@@ -19,6 +19,7 @@ import pandas as pd
 
 from .. import materials as material_tables
 from ..readers.log import read_thermo
+from ..specimen.dilution import DILUTE_BELOW_PHI
 from ..specimen.generator import generate, liggghts_binary
 from .effects import resolve
 from .params import check_params, pair_diffusion, pair_keys
@@ -62,12 +63,13 @@ def effect_keywords(effects: dict | None) -> dict:
 def _specimen(specimen, material_toml, out: Path, params: dict, ranks: int, liggghts,
               mass_scale: float) -> tuple[Path, float]:
     """(dense.data, green density) of an existing specimen folder or one generated from kwargs
-    (with the run's mass scale, as the cycle's specimens)."""
+    (with the run's mass scale, as the cycle's specimens; diluted below DILUTE_BELOW_PHI)."""
     if isinstance(specimen, dict):
         kw = dict(specimen)
         kw.setdefault("mass_scale", mass_scale)
         if "green_density" in params:
             kw["phi"] = params["green_density"]
+        kw.setdefault("dilute", kw.get("phi", 0.60) < DILUTE_BELOW_PHI)     # a loose one that holds together (A69)
         folder = out / "specimen"
         res = generate(folder, material_toml, log=lambda *a: None, nprocs=ranks, liggghts=liggghts, **kw)
         if not res["ok"]:

@@ -7,12 +7,15 @@ contraction of the boundaries. Here, by concern:
 * :mod:`.sizes`: Table 1 size statistics, truncated-lognormal fitting and sampling;
 * :mod:`.packing`: the loose random packing, contacts, fabric and uniformity measures;
 * :mod:`.data_file`: writing the LAMMPS data file;
+* :mod:`.dilution`: a loose specimen that holds together, as a diluted jammed one (A69);
 * :mod:`.generator`: the whole procedure with the LIGGGHTS compaction run.
 
 All functions take lengths in metres unless the name says ``_um``.
 """
+from . import box_safety
 from .data_file import write_data
-from .generator import (DAMPING_STEPS, DENSE_PHI_MAX, DENSE_PHI_START, GENERATE_SCRIPT, JAM_DPHI, JAM_PRESSURE, VTOL, generate, liggghts_binary, make_loose,
+from .dilution import DILUTE_BELOW_PHI, dilute_specimen
+from .generator import (DAMPING_STEPS, DENSE_PHI_MAX, DENSE_PHI_START, DILUTE_TOLERANCE, GENERATE_SCRIPT, JAM_DPHI, JAM_PRESSURE, VTOL, generate, liggghts_binary, make_loose,
                         rayleigh_time, run_generate, time_step)
 from .packing import (BAND_SIGMAS, CONTACT_GAP, DISPERSION_MAX, FABRIC_MIN, analyse_specimen,
                       ceramic_uniformity, contact_pairs, fabric_anisotropy, loose_packing,
@@ -29,5 +32,5 @@ __all__ = [
     "fabric_anisotropy", "ceramic_uniformity", "random_mixture_spread", "analyse_specimen",
     "write_data", "DENSE_PHI_MAX", "DENSE_PHI_START", "JAM_DPHI", "JAM_PRESSURE",
     "GENERATE_SCRIPT", "DAMPING_STEPS", "VTOL", "rayleigh_time", "time_step", "make_loose", "liggghts_binary",
-    "run_generate", "generate",
+    "run_generate", "generate", "DILUTE_BELOW_PHI", "DILUTE_TOLERANCE", "dilute_specimen", "box_safety",
 ]

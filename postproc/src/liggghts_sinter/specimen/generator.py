@@ -24,10 +24,11 @@ from ..readers import read_data_box
 from ..readers.sizes import SIZES_COLUMNS
 from .data_file import write_data
 from . import box_safety
+from .dilution import dilute_specimen
 from .packing import CONTACT_GAP, FABRIC_MIN, analyse_specimen, loose_packing
 from .sizes import format_statistics, generate_sizes, size_statistics, table1_phases, with_material_constants
 
-__all__ = ["GENERATE_SCRIPT", "DAMPING_STEPS", "VTOL", "JAM_DPHI", "JAM_PRESSURE", "DENSE_PHI_START", "DENSE_PHI_MAX", "rayleigh_time", "time_step", "make_loose",
+__all__ = ["GENERATE_SCRIPT", "DAMPING_STEPS", "VTOL", "JAM_DPHI", "JAM_PRESSURE", "DENSE_PHI_START", "DENSE_PHI_MAX", "DILUTE_TOLERANCE", "rayleigh_time", "time_step", "make_loose",
            "liggghts_binary", "run_generate", "generate"]
 
 #: the LIGGGHTS input of the compaction, package data of liggghts_sinter
@@ -39,6 +40,7 @@ JAM_DPHI = 0.005        # step of the packing fraction while densifying to the j
 JAM_PRESSURE = 1e6      # settled virial pressure [Pa] that counts as jammed (1/30 of the cycle's 30 MPa)
 DENSE_PHI_START = 0.64  # first contraction: random close packing of equal spheres, below any mixture's jam
 DENSE_PHI_MAX = 0.74    # densest it may get (the box is designed for it): above polydisperse jamming
+DILUTE_TOLERANCE = 0.005  # a diluted specimen's packing fraction is this close to the target (one particle ~1e-3)
 
 
 def rayleigh_time(diameter: float, density: float, E: float, nu: float) -> float:
@@ -128,7 +130,7 @@ def generate(out_dir, materials, phases=None, scale: float = 1.0, seed: int = 1,
              phi: float = 0.60, mass_scale: float = 1.0, compact: bool = True, nprocs: int = 1,
              ncell: int = 3, gap: float = CONTACT_GAP, variables: dict | None = None, log=print,
              liggghts=None, rho_max: float = box_safety.RHO_MAX, jam_pressure: float = 0.0,
-             phi_start: float = DENSE_PHI_START) -> dict:
+             phi_start: float = DENSE_PHI_START, dilute: bool = False) -> dict:
     """The procedure of Sec. 3.1 for the material table ``materials`` (a TOML file, e.g.
     examples/materials/nial_al2o3.toml): sizes and loose packing (:func:`make_loose`), then with
     ``compact`` the LIGGGHTS compaction (:func:`run_generate` with the table's include, written to
@@ -140,6 +142,10 @@ def generate(out_dir, materials, phases=None, scale: float = 1.0, seed: int = 1,
     then on in steps of JAM_DPHI until the frictionless packing jams (its settled virial pressure
     reaches ``jam_pressure``) or ``phi`` is reached; the jammed structure is dilated back by one
     step and relaxed stress-free. The box is designed for ``phi`` (the densest it may get).
+    ``dilute``: a loose specimen at ``phi`` that holds together (A69): the dense specimen of
+    DENSE_PHI_MAX / phi x the particles of ``scale``, in a box designed so that the diluted specimen
+    is safe pressed to ``rho_max``, then particles removed at random down to ``phi``
+    (:func:`~liggghts_sinter.specimen.dilution.dilute_specimen`; the jammed one stays as jammed.*).
     Writes out_dir/checks.json and returns its content (statistics, timings, checks, ``ok``, and
     ``periodic_images``: box shape and caps)."""
     out = Path(out_dir)
@@ -148,8 +154,27 @@ def generate(out_dir, materials, phases=None, scale: float = 1.0, seed: int = 1,
     if compact:                    # fail before the sizes and the packing are made
         liggghts = liggghts_binary(liggghts)
     t0 = time.perf_counter()
-    loose = make_loose(out, phases, scale, seed, phi_loose, mass_scale, phi, ntypes=table.ntypes, rho_max=rho_max)
-    stats = size_statistics(loose["sizes"], phases, scale)
+    phi_target, scale_made, phi_box, rho_box = phi, scale, phi, rho_max
+    if dilute:
+        if not compact:
+            raise ValueError("dilute needs the compaction (a jammed specimen to dilute)")
+        if not 0 < phi < phi_start:
+            raise ValueError(f"dilute: phi {phi} must be in (0, phi_start = {phi_start})")
+        # jammed at phi_jam <= DENSE_PHI_MAX in a box of volume V_made / phi_jam: after the dilution
+        # its z length pressed to rho_max is L_z phi / rho_max, which the design check at
+        # (DENSE_PHI_MAX, rho_max DENSE_PHI_MAX / phi) bounds from below
+        scale_made, phi_box = scale * DENSE_PHI_MAX / phi, DENSE_PHI_MAX
+        rho_box = rho_max * DENSE_PHI_MAX / phi if rho_max > 0 else rho_max
+        jam_pressure = jam_pressure if jam_pressure > 0 else JAM_PRESSURE
+        phi = DENSE_PHI_MAX
+    try:
+        loose = make_loose(out, phases, scale_made, seed, phi_loose, mass_scale, phi_box, ntypes=table.ntypes, rho_max=rho_box)
+    except ValueError as exc:
+        if not dilute:
+            raise
+        raise ValueError(f"{exc} [dilute: the jammed specimen's scale and densest state, {DENSE_PHI_MAX}/phi = "
+                         f"{DENSE_PHI_MAX / phi_target:.3g} x the given scale and rho_max]") from None
+    stats = size_statistics(loose["sizes"], phases, scale_made)
     res = dict(scale=scale, seed=seed, phi_loose=phi_loose, phi=phi, mass_scale=mass_scale,
                particles=len(loose["sizes"]), dt=loose["dt"], gamma=loose["gamma"], vtol=loose["vtol"],
                statistics=json.loads(stats.to_json(orient="index")), time_loose_s=time.perf_counter() - t0,
@@ -177,7 +202,13 @@ def generate(out_dir, materials, phases=None, scale: float = 1.0, seed: int = 1,
         checks = analyse_specimen(out / "dense.dump", read_data_box(out / "dense.data"), ncell=ncell, gap=gap)
         res.update(checks)
         res["atoms_lost"] = len(loose["sizes"]) - checks["atoms"]
-        if jam_pressure > 0:
+        if dilute:
+            res["dilution"] = dilute_specimen(out, phi_target, seed)
+            res["dilution"].update(coordination_jammed=checks["coordination"], scale_made=scale_made)
+            checks = analyse_specimen(out / "dense.dump", read_data_box(out / "dense.data"), ncell=ncell, gap=gap)
+            res.update(checks, phi=phi_target)
+            on_target = abs(checks["packing_fraction"] - phi_target) <= DILUTE_TOLERANCE
+        elif jam_pressure > 0:
             jam = [ln for ln in proc.stdout.splitlines() if ln.startswith("jammed:")]
             res["jammed_at"] = float(jam[-1].split()[3]) if jam else None
             res["jam_pressure"] = jam_pressure
@@ -185,8 +216,12 @@ def generate(out_dir, materials, phases=None, scale: float = 1.0, seed: int = 1,
         else:
             on_target = abs(checks["packing_fraction"] - phi) <= 0.02
         ok = (res["relaxed"] and res["isotropic"] and res["uniform"] and res["atoms_lost"] == 0 and on_target)
+        if dilute:
+            log(f"dilution (A69): jammed at {res['dilution']['jammed_phi']:.4f} (coordination "
+                f"{res['dilution']['coordination_jammed']:.2f}), {res['dilution']['removed']} particles removed at random, "
+                f"{res['dilution']['kept']} kept")
         log(f"compaction ({nprocs} rank(s)): {res['time_compact_s']:.1f} s, relaxed: {res['relaxed']}, "
-            f"packing fraction {checks['packing_fraction']:.4f} (target {phi}), atoms lost {res['atoms_lost']}")
+            f"packing fraction {checks['packing_fraction']:.4f} (target {phi_target}), atoms lost {res['atoms_lost']}")
         log(f"isotropy: fabric ratio {checks['fabric_ratio']:.3f} over {checks['contacts']} contacts "
             f"(gap < {gap:g} (ri+rj); coordination {checks['coordination']:.2f}; {checks['overlaps']} overlaps, "
             f"ratio {checks['fabric_ratio_overlaps']:.3f}), required >= {FABRIC_MIN}: {checks['isotropic']}")
