@@ -347,12 +347,13 @@ def _loop_arguments(p: argparse.ArgumentParser) -> None:
                    help="the DEM stage: the before/after numbers from DEM runs on a reduced specimen of this scale "
                         "(fraction of Table 1's counts; default 0.1), the reduced model's values carried over by space "
                         "mapping (A68); 0: no DEM stage, the report's numbers are then the reduced model's (minutes "
-                        "instead of seconds: the DEM stage takes about 11 min for three alumina curves on 2 cores)")
+                        "instead of seconds: the DEM stage takes about 16 min for three alumina curves on 2 cores)")
     p.add_argument("--dem-jobs", type=int, default=2, help="DEM runs at a time (default 2, one core each)")
     p.add_argument("--dem-time-scale", type=float, default=None,
                    help="hot time scale of the DEM runs (default 4000; cold 10x)")
-    p.add_argument("--dem-iterations", type=int, default=1, metavar="N",
-                   help="space-mapping iterations (default 1; each further one re-extracts the shift from DEM runs "
+    from .loop.confirm import DEM_ITERATIONS
+    p.add_argument("--dem-iterations", type=int, default=DEM_ITERATIONS, metavar="N",
+                   help=f"space-mapping extractions (default {DEM_ITERATIONS}; each further one re-extracts the shift from DEM runs "
                         "at the mapped values on the fitted curves, A68)")
     p.add_argument("--liggghts", metavar="PATH", help="LIGGGHTS binary of the DEM stage (default: env LIGGGHTS_BIN, "
                                                       "else liggghts on PATH)")

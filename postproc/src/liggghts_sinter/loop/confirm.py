@@ -47,7 +47,7 @@ from .dem import START_MAX_C as ROOM_MAX_C     # a schedule starting at or below
 from .measurement import apply_measurement
 from .schedule import Schedule
 
-__all__ = ["dem_powder", "dem_schedule", "dem_confirm", "DemStage", "ROOM_C", "DEM_TIME_SCALE"]
+__all__ = ["dem_powder", "dem_schedule", "dem_confirm", "DemStage", "ROOM_C", "DEM_TIME_SCALE", "DEM_ITERATIONS"]
 
 ROOM_C = 20.0              # the DEM specimen's radii are at room temperature
 LOADING_S = 300.0          # pressed schedules: the load ramps up at room temperature in 5 min (in.cycle's loading)
@@ -58,6 +58,7 @@ TABLE1_MASS_SCALE = 1e10   # the cycle's scaling for Table 1 sizes (A30)
 TABLE1_DT_REAL = 5e-11
 TABLE1_SKIN_M = 5e-7
 SHIFT_BOUND = 4.0          # |s| of the mapping in decades of delta D0gb
+DEM_ITERATIONS = 2         # space-mapping extractions: the second at the mapped values (alumina: DEM RMSE x0.65, A68)
 GREEN_SHIFT_BOUND = 0.05   # |shift| of the reduced model's green density in the mapping
 OFFSET_TOLERANCE = 0.005   # a DEM curve starting farther from the fit's green density gets a specimen at phi - offset
 
@@ -222,7 +223,7 @@ def _map_shift(dataset, curves, dem_curves, values, effects, key) -> dict:
 
 
 def dem_confirm(result, scale: float, out_dir, seed: int = 4, ranks: int = 1, jobs: int = 2,
-                time_scale: float = DEM_TIME_SCALE, liggghts=None, halving: bool = True, iterations: int = 1,
+                time_scale: float = DEM_TIME_SCALE, liggghts=None, halving: bool = True, iterations: int = DEM_ITERATIONS,
                 log=print) -> DemStage:
     """The DEM stage of a loop result (see the module): map, then run every curve, for the
     baseline and (when an effect was found) the final fit. ``jobs`` DEM runs at a time."""
