@@ -290,7 +290,7 @@ def dem_confirm(result, scale: float, out_dir, seed: int = 4, ranks: int = 1, jo
             mp = stage.mapping[name]
             mp["iterations"].append(dict(shift=again["shift"], rmse_mapped=again["rmse_mapped"]))
             # P(D(p_k)) = p_k + s_k, so p_k - (P(D(p_k)) - p*) = p* - s_k: a fixed point of p = p* - s(p)
-            mp["shift"] = float(again["shift"])
+            mp["shift"], mp["at_bound"] = float(again["shift"]), mp["at_bound"] or again["at_bound"]
             mapped[name] = dict(fit.values, **{key: fit.values[key] - mp["shift"]})
             log(f"dem: {name}: iteration {k}: shift at the mapped values {again['shift']:+.3f} decades -> "
                 f"log10 dD0 = p* {-mp['shift']:+.3f}")
