@@ -200,8 +200,8 @@ def test_loop_dem_options_out_of_range(tmp_path, capsys, args, words):
 
 def test_space_mapping_recovers_a_known_shift():
     """The mapping's refit on curves the reduced model made 0.7 decades slower returns s = -0.7
-    (within 5e-3), also when the search range reaches constants the
-    kernel refuses (3Y-TZP's D0gb bound)."""
+    (within 5e-3), on alumina and on 3Y-TZP (whose search range reaches large D0gb; a constant the
+    kernel refuses counts as no match)."""
     from liggghts_sinter.loop.calibrate import predict, start_values
     from liggghts_sinter.loop.confirm import _map_shift
     from liggghts_sinter.loop.synthetic import rate_for_density

@@ -228,11 +228,8 @@ def _lattice_specimen(folder, n=12, a=1e-6, ceramic_every=5):
     box = [(0.0, n * a)] * 3
     sp.write_data(folder / "dense.data", box, pos, np.full(len(pos), a), types, {1: 5900.0, 2: 3970.0})
     mass = np.pi / 6 * a ** 3 * np.where(types == 2, 3970.0, 5900.0)
-    lines = ["ITEM: TIMESTEP", "7", "ITEM: NUMBER OF ATOMS", str(len(pos)), "ITEM: BOX BOUNDS pp pp pp"]
-    lines += [f"0 {n * a:.16g}"] * 3 + ["ITEM: ATOMS id type x y z radius mass"]
-    lines += [f"{i + 1} {t} {x:.16g} {y:.16g} {z:.16g} {a / 2:.16g} {m:.16g}"
-              for i, (t, (x, y, z), m) in enumerate(zip(types, pos, mass))]
-    (folder / "dense.dump").write_text("\n".join(lines) + "\n")
+    sp.write_dump(folder / "dense.dump", 7, box, pd.DataFrame({"type": types, "x": pos[:, 0], "y": pos[:, 1],
+                                                               "z": pos[:, 2], "radius": a / 2, "mass": mass}))
     (folder / "dense.restart").write_text("stale")
     return pos, types
 

@@ -13,7 +13,7 @@ contraction of the boundaries. Here, by concern:
 All functions take lengths in metres unless the name says ``_um``.
 """
 from . import box_safety
-from .data_file import write_data
+from .data_file import write_data, write_dump
 from .dilution import DILUTE_BELOW_PHI, dilute_specimen
 from .generator import (DAMPING_STEPS, DENSE_PHI_MAX, DENSE_PHI_START, DILUTE_TOLERANCE, GENERATE_SCRIPT, JAM_DPHI, JAM_PRESSURE, VTOL, generate, liggghts_binary, make_loose,
                         rayleigh_time, run_generate, time_step)
@@ -30,7 +30,7 @@ __all__ = [
     "scaled_count", "generate_sizes", "size_statistics", "format_statistics", "select_phases",
     "CONTACT_GAP", "FABRIC_MIN", "DISPERSION_MAX", "BAND_SIGMAS", "loose_packing", "contact_pairs",
     "fabric_anisotropy", "ceramic_uniformity", "random_mixture_spread", "analyse_specimen",
-    "write_data", "DENSE_PHI_MAX", "DENSE_PHI_START", "JAM_DPHI", "JAM_PRESSURE",
+    "write_data", "write_dump", "DENSE_PHI_MAX", "DENSE_PHI_START", "JAM_DPHI", "JAM_PRESSURE",
     "GENERATE_SCRIPT", "DAMPING_STEPS", "VTOL", "rayleigh_time", "time_step", "make_loose", "liggghts_binary",
     "run_generate", "generate", "DILUTE_BELOW_PHI", "DILUTE_TOLERANCE", "dilute_specimen", "box_safety",
 ]

@@ -1,11 +1,12 @@
-"""Writing the specimen as a LAMMPS data file (``atom_style granular``, ``read_data``)."""
+"""Writing the specimen as a LAMMPS data file (``atom_style granular``, ``read_data``) and as the
+generator's dump frame (in.generate's ``id type x y z radius mass``)."""
 from __future__ import annotations
 
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["write_data"]
+__all__ = ["write_data", "write_dump"]
 
 
 def write_data(path, box, positions, diameters, types, densities, ntypes: int = 3,
@@ -32,4 +33,15 @@ def write_data(path, box, positions, diameters, types, densities, ntypes: int = 
     lines += ["", "Atoms", ""]
     lines += [f"{i + 1} {t} {dd:.17g} {rr * mass_scale:.17g} {x:.17g} {y:.17g} {z:.17g}"
               for i, (t, dd, rr, (x, y, z)) in enumerate(zip(types, diameters, rho, pos))]
+    Path(path).write_text("\n".join(lines) + "\n")
+
+
+def write_dump(path, step: int, box, atoms) -> None:
+    """One ``dump custom`` frame as in.generate writes its specimen: ``atoms`` a DataFrame with
+    type, x, y, z, radius, mass (SI; ids renumbered 1..N); ``box`` ((xlo, xhi), (ylo, yhi), (zlo, zhi))."""
+    lines = ["ITEM: TIMESTEP", str(int(step)), "ITEM: NUMBER OF ATOMS", str(len(atoms)), "ITEM: BOX BOUNDS pp pp pp"]
+    lines += [f"{lo:.16g} {hi:.16g}" for lo, hi in box]
+    lines += ["ITEM: ATOMS id type x y z radius mass"]
+    lines += [f"{k + 1} {a.type} {a.x:.16g} {a.y:.16g} {a.z:.16g} {a.radius:.16g} {a.mass:.16g}"
+              for k, a in enumerate(atoms.itertuples())]
     Path(path).write_text("\n".join(lines) + "\n")

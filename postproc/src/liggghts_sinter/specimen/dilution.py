@@ -5,8 +5,8 @@ Why: below about 0.5 the frictionless contraction of the generator leaves a gas,
 (3Y-TZP at 0.43: coordination 2.0 within 1 % of contact, and its DEM curve at 20 K/min rose from
 0.444 to 0.456 while the powder's rises to about 0.9). A real green compact that loose holds
 together by adhesion and friction. Removing particles from a jammed packing keeps a connected
-network whose coordination falls with the density roughly as Z_jam phi / phi_jam (measured: 6.06
-at 0.66 -> 4.01 at 0.431; German's 2 + 11 phi^2 gives 4.04), the size distribution in
+network whose coordination falls with the density roughly as Z_jam phi / phi_jam (measured for 3Y-TZP:
+6.21 at 0.665 -> 3.92 at 0.430; German's 2 + 11 phi^2 gives 4.04), the size distribution in
 expectation and the isotropy. Removal is per type, in proportion, so the volume fractions stay.
 """
 from __future__ import annotations
@@ -18,7 +18,7 @@ import numpy as np
 
 from ..readers import read_data_box
 from ..readers.dump import read_dump_last
-from .data_file import write_data
+from .data_file import write_data, write_dump
 
 __all__ = ["DILUTE_BELOW_PHI", "JAMMED_PREFIX", "dilute_specimen"]
 
@@ -78,10 +78,5 @@ def dilute_specimen(folder, phi: float, seed: int) -> dict:
     density = kept["mass"].to_numpy() / (4.0 / 3.0 * np.pi * r ** 3)     # mass-scaled, as the jammed data file
     write_data(out / "dense.data", box, kept[["x", "y", "z"]].to_numpy(), 2 * r, kept.type.to_numpy(), density,
                ntypes=ntypes, title=f"liggghts-sinter specimen: jammed at {phi_jam:.4f}, diluted to {phi} (A69)")
-    lines = ["ITEM: TIMESTEP", str(step), "ITEM: NUMBER OF ATOMS", str(len(kept)), "ITEM: BOX BOUNDS pp pp pp"]
-    lines += [f"{lo:.16g} {hi:.16g}" for lo, hi in box]
-    lines += ["ITEM: ATOMS id type x y z radius mass"]
-    lines += [f"{k + 1} {a.type} {a.x:.16g} {a.y:.16g} {a.z:.16g} {a.radius:.16g} {a.mass:.16g}"
-              for k, a in enumerate(kept.itertuples())]
-    (out / "dense.dump").write_text("\n".join(lines) + "\n")
+    write_dump(out / "dense.dump", step, box, kept)
     return dict(jammed_phi=float(phi_jam), removed=int((~keep).sum()), kept=int(keep.sum()))
