@@ -226,17 +226,41 @@ def table(title: str, header: list[str], rows: list[list]) -> str:
 STAGES = {1: "loading", 2: "heating", 3: "hold", 4: "cooling", 5: "unloading"}
 
 
+def stage_loops(log: str) -> dict:
+    """Steps and loop seconds per stage of a cycle log: each run's loop time goes to the stage of
+    the thermo row before it (a stage runs as one run, or in chunks with time_scale_adapt)."""
+    stages, stage_col, stage, procs = {}, None, None, None
+    for line in log.splitlines():
+        words = line.split()
+        if words[:1] == ["Step"]:
+            stage_col = words.index("stage") if "stage" in words else None
+        elif stage_col is not None and words and words[0].isdigit() and len(words) > stage_col:
+            try:
+                stage = int(float(words[stage_col]))
+            except ValueError:    # not a thermo row ("4952 atoms")
+                pass
+        m = LOOP.match(line)
+        if m and stage in STAGES and int(m.group(3)) > 0:
+            st = stages.setdefault(STAGES[stage], {"steps": 0, "seconds": 0.0, "runs": 0})
+            st["steps"] += int(m.group(3))
+            st["seconds"] += float(m.group(1))
+            st["runs"] += 1
+            procs = int(m.group(2))
+    return {"stages": stages, "procs": procs}
+
+
 def cycle_summary(run: Path) -> dict:
     """Loop times per stage, steps, final rho_rel and wall time of a finished cycle folder."""
     log = (run / "log.lammps").read_text(errors="replace")
-    stage_loops = [lp for lp in loops(log) if lp["steps"] > 0][:5]
+    per_stage = stage_loops(log)
     finished = re.findall(r"cycle finished: rho_rel (\S+)", log)
-    if len(stage_loops) < 5 or not finished:
-        sys.exit(f"ERROR: {run}/log.lammps is not a finished cycle (5 stage runs and 'cycle finished')")
+    if len(per_stage["stages"]) < 5 or not finished:
+        sys.exit(f"ERROR: {run}/log.lammps is not a finished cycle (runs of 5 stages and 'cycle finished')")
+    stages = per_stage["stages"]
     wall = run / "wall_seconds.txt"
-    return {"run": str(run), "stages": {STAGES[k + 1]: lp for k, lp in enumerate(stage_loops)},
-            "steps": sum(lp["steps"] for lp in stage_loops), "loop_seconds": sum(lp["seconds"] for lp in stage_loops),
-            "procs": stage_loops[0]["procs"], "rho_rel_final": float(finished[-1]),
+    return {"run": str(run), "stages": stages,
+            "steps": sum(st["steps"] for st in stages.values()), "loop_seconds": sum(st["seconds"] for st in stages.values()),
+            "procs": per_stage["procs"], "rho_rel_final": float(finished[-1]),
             "wall_seconds": float(wall.read_text()) if wall.exists() else None}
 
 

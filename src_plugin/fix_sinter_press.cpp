@@ -287,7 +287,14 @@ void FixSinterPress::setup(int)
   p_target_ = program_.value(program_time()) * pfactor_;
   measure_stresses();
   p_measured_ = stress_[2];
+  report_to_clock();
   pressure_->addstep(update->ntimestep + 1);
+}
+
+// the clock's adaptive time scale rises only while the servo holds its target (A70)
+void FixSinterPress::report_to_clock()
+{
+  if (clock_fix_) clock_fix_->servo_holds(std::fabs((p_target_ - p_measured_) / (gain_ * pscale_)) < INTEGRAL_BAND);
 }
 
 void FixSinterPress::end_of_step()
@@ -302,6 +309,7 @@ void FixSinterPress::end_of_step()
   if (integral_time_ > 0.0 && (std::fabs(e) < INTEGRAL_BAND || e * integral_ < 0.0))
     integral_ = clamp(integral_ + e * update->dt / integral_time_);
   strain_rate_ = -rate_max_ * clamp(std::tanh(e) + integral_);
+  report_to_clock();
 
   // die walls (x, y): rigid; 'open' lets a tensile lateral stress relax (the specimen parts from
   // the die, which cannot pull), 'free' servos the lateral stresses to zero (ejected specimen)

@@ -78,6 +78,7 @@ public:
   int modify_param(int, char **);
 
 private:
+  void report_to_clock();
   enum { LATERAL_RIGID, LATERAL_OPEN, LATERAL_FREE };
   void measure_stresses();
   int parse_lateral(const char *);

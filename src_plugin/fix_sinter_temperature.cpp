@@ -7,6 +7,7 @@
 #include "thermal_lag.h"
 #include "program_args.h"
 #include "atom.h"
+#include "domain.h"
 #include "comm.h"
 #include "error.h"
 #include "fix_property_atom.h"
@@ -30,11 +31,12 @@ const char *FIXNAME = "fix sinter/temperature";
 
 FixSinterTemperature::FixSinterTemperature(LAMMPS *lmp, int narg, char **arg) :
   Fix(lmp, narg, arg), program_("temperature", "K", true, SinterLaw::MAX_TEMPERATURE_K), stage_(1), mass_scale_(0.0), T_(0.0), Tref_(293.15),
-  lag_time_(0.0), grain_on_(false), G_(0.0), t_last_(0.0), expand_(false), fix_rref_(NULL), rref_name_(NULL)
+  lag_time_(0.0), grain_on_(false), G_(0.0), t_last_(0.0), adapt_on_(false), servo_holds_(true), n_samples_(0),
+  expand_(false), fix_rref_(NULL), rref_name_(NULL)
 {
   scalar_flag = 1;
   vector_flag = 1;
-  size_vector = 14;
+  size_vector = 17;
   global_freq = 1;
   extscalar = 0;
   extvector = 0;
@@ -42,6 +44,8 @@ FixSinterTemperature::FixSinterTemperature(LAMMPS *lmp, int narg, char **arg) :
 
   const int ntypes = atom->ntypes;
   alpha_.assign(ntypes + 1, 0.0);
+  std::fill(samples_t_, samples_t_ + SinterLaw::ADAPT_WINDOW, 0.0);
+  std::fill(samples_lnV_, samples_lnV_ + SinterLaw::ADAPT_WINDOW, 0.0);
   int iarg = LIGGGHTS_SINTER::parse_program(error, FIXNAME, 3, narg, arg, program_, true);
   double base = 1.0, cold = 0.0, hot = 0.0, dt_real = 0.0;
   while (iarg < narg) {
@@ -52,6 +56,15 @@ FixSinterTemperature::FixSinterTemperature(LAMMPS *lmp, int narg, char **arg) :
       while (iarg + 1 < narg && (strcmp(arg[iarg], "cold") == 0 || strcmp(arg[iarg], "hot") == 0)) {
         (arg[iarg][0] == 'c' ? cold : hot) = positive(arg[iarg + 1], arg[iarg][0] == 'c' ? "time_scale cold" : "time_scale hot");
         iarg += 2;
+      }
+      if (iarg < narg && strcmp(arg[iarg], "adapt") == 0) {   // A70
+        if (iarg + 2 >= narg)
+          error->all(FLERR, "fix sinter/temperature: syntax is 'time_scale S [cold Sc] [hot Sh] adapt RATE SMAX' (target strain "
+                            "rate [1/s of simulated time], largest scale of the cold and hot pieces)");
+        adapt_.rate_target = LIGGGHTS_SINTER::parse_number(error, FIXNAME, arg[iarg + 1], "time_scale adapt RATE");
+        adapt_.ceiling = LIGGGHTS_SINTER::parse_number(error, FIXNAME, arg[iarg + 2], "time_scale adapt SMAX");
+        adapt_on_ = adapt_.rate_target != 0.0;   // RATE 0: off
+        iarg += 3;
       }
     } else if (strcmp(kw, "mass_scale") == 0) {
       if (iarg + 2 + ntypes >= narg || strcmp(arg[iarg + 2], "density") != 0) {
@@ -117,9 +130,12 @@ FixSinterTemperature::FixSinterTemperature(LAMMPS *lmp, int narg, char **arg) :
     }
   }
   // cold and hot scales only with an activation temperature to tell cold from hot segments (A29, A65)
-  const bool split = cold > 0.0 || hot > 0.0;
-  map_.build(program_, base, cold > 0.0 ? cold : base, split ? lowest_activation_temperature() : 0.0,
-             hot > 0.0 ? hot : base);
+  const bool split = cold > 0.0 || hot > 0.0 || adapt_on_;
+  map_.build(program_, base, cold > 0.0 ? cold : base, split ? lowest_activation_temperature() : 0.0, hot > 0.0 ? hot : base);
+  if (adapt_on_) {
+    const std::string bad = SinterLaw::check_adaptive_time_scale(adapt_, map_.largest_adaptive_scale());
+    if (!bad.empty()) error->all(FLERR, (std::string(FIXNAME) + ": time_scale " + bad).c_str());
+  }
   if (dt_real > 0.0) {            // the real-mass step; masses M times larger -> step sqrt(M) longer
     update->dt = dt_real * std::sqrt(mass_scale_ > 0.0 ? mass_scale_ : 1.0);
     update->timestep_set = true;
@@ -256,8 +272,37 @@ void FixSinterTemperature::setup(int)
 void FixSinterTemperature::post_integrate()
 {
   clock_.advance(update->ntimestep, update->dt);
+  if (adapt_on_ && update->ntimestep % SinterLaw::ADAPT_EVERY == 0) adapt_time_scale();
   stage_ = stage_of_step(update->ntimestep);
   apply_temperature();
+}
+
+// A70: every ADAPT_EVERY steps (whatever the runs) the specimen volume is sampled; in a cold or hot piece,
+// with a full window, its scale follows the strain rate over the window. A rise keeps the
+// stage's end at or after the end of the run in progress, so that `run` with f_ID[15] steps stays
+// within the stage; it falls while the servo of a fix sinter/press on this clock lags.
+void FixSinterTemperature::adapt_time_scale()
+{
+  const double t = process_time(), lnV = std::log(domain->xprd * domain->yprd * domain->zprd);
+  if (n_samples_ == SinterLaw::ADAPT_WINDOW) {
+    for (int k = 1; k < n_samples_; ++k) { samples_t_[k - 1] = samples_t_[k]; samples_lnV_[k - 1] = samples_lnV_[k]; }
+    --n_samples_;
+  }
+  samples_t_[n_samples_] = t;
+  samples_lnV_[n_samples_] = lnV;
+  ++n_samples_;
+  if (n_samples_ < SinterLaw::ADAPT_WINDOW || !map_.adaptive(clock_.t)) return;
+  double alpha_max = 0.0;
+  for (size_t k = 1; k < alpha_.size(); ++k) alpha_max = std::max(alpha_max, alpha_[k]);
+  const double rate = SinterLaw::specimen_strain_rate(lnV, samples_lnV_[0], t - samples_t_[0], alpha_max, program_.slope(t));
+  const double scale = map_.scale(clock_.t);
+  const double steps_to_run_end = static_cast<double>(update->laststep - update->ntimestep);
+  // the stage then ends no earlier than one step after the run's last step: a stage that did not end
+  // within the run at its start does not end within it (the next run's setup schedules the outputs
+  // of the stage's end, e.g. in.cycle's stage-end snapshot)
+  const double cap = (map_.piece_end_process_time(clock_.t) - t) / ((steps_to_run_end + 2.0) * update->dt);
+  const double next = SinterLaw::next_time_scale(adapt_, scale, rate, map_.built_scale(clock_.t), cap, servo_holds_);
+  if (next != scale) map_.rescale(clock_.t, next);
 }
 
 double FixSinterTemperature::compute_scalar()
@@ -283,6 +328,18 @@ double FixSinterTemperature::compute_vector(int n)
       const long long last = k > K ? step : SinterLaw::last_step_before(step, clock_.t, map_.stage_end(k), update->dt, k == K);
       return static_cast<double>(n == 7 ? last : last - step);
     }
+    case 14: {
+      // the steps of the next run: the stage's rest, with adapt in chunks that end on multiples of
+      // ADAPT_CHUNK steps (the scale rises only within a run that ends before its stage, A70)
+      const long long step = update->ntimestep;
+      const int k = stage_of_step(step + 1), K = map_.n_stages();
+      if (k > K) return 0.0;
+      const long long left = SinterLaw::last_step_before(step, clock_.t, map_.stage_end(k), update->dt, k == K) - step;
+      if (!adapt_on_) return static_cast<double>(left);
+      return static_cast<double>(std::min(left, SinterLaw::ADAPT_CHUNK - step % SinterLaw::ADAPT_CHUNK));
+    }
+    case 15: return std::min(stage_of_step(update->ntimestep + 1), map_.n_stages() + 1);
+    case 16: return program_.end_time();
     case 9: return clock_.t / map_.end_time();
     case 10: return time_scale();
     case 12: return program_.value(process_time());
@@ -322,18 +379,51 @@ double FixSinterTemperature::max_rad(int type)
 }
 
 // program time, then the specimen temperature and the grain size (thermal_lag, grain_growth)
+// and the time map with the adaptive state (A70): the pieces, the volume samples
 void FixSinterTemperature::write_restart(FILE *fp)
 {
-  const double extra[2] = {T_, G_};
-  LIGGGHTS_SINTER::write_program_state(fp, comm->me, clock_, program_, extra, 2);
+  std::vector<double> extra(restart_extra_size());
+  extra[0] = T_;
+  extra[1] = G_;
+  extra[2] = map_.n_pieces();
+  map_.pieces_to(&extra[3]);
+  double *w = &extra[3 + SinterLaw::ProcessClock::PIECE_VALUES * map_.n_pieces()];
+  w[0] = n_samples_;
+  for (int k = 0; k < SinterLaw::ADAPT_WINDOW; ++k) { w[1 + k] = samples_t_[k]; w[1 + SinterLaw::ADAPT_WINDOW + k] = samples_lnV_[k]; }
+  LIGGGHTS_SINTER::write_program_state(fp, comm->me, clock_, program_, &extra[0], static_cast<int>(extra.size()));
+}
+
+int FixSinterTemperature::restart_extra_size() const
+{
+  return 3 + SinterLaw::ProcessClock::PIECE_VALUES * map_.n_pieces() + 1 + 2 * SinterLaw::ADAPT_WINDOW;
 }
 
 void FixSinterTemperature::restart(char *buf)
 {
-  double extra[2];
-  LIGGGHTS_SINTER::read_program_state(error, FIXNAME, buf, clock_, program_, extra, 2);
-  T_ = lag_time_ > 0.0 ? extra[0] : program_.value(process_time());
-  if (grain_on_ && extra[1] > 0.0) G_ = extra[1];
+  double head[3];   // T, G, the pieces of the time map; then the pieces and the samples
+  LIGGGHTS_SINTER::read_program_state(error, FIXNAME, buf, clock_, program_, head, 3);
+  T_ = lag_time_ > 0.0 ? head[0] : program_.value(process_time());
+  if (grain_on_ && head[1] > 0.0) G_ = head[1];
+  const double *list = reinterpret_cast<const double *>(buf);
+  const bool same_map = static_cast<int>(list[1]) == program_.n_segments() && list[2] == program_.end_time() &&
+                        static_cast<int>(head[2]) == map_.n_pieces();
+  if (same_map) {
+    const double *extra = list + LIGGGHTS_SINTER::PROGRAM_STATE_SIZE;
+    SinterLaw::ProcessClock written = map_;
+    written.pieces_from(&extra[3]);
+    bool adapted = false;
+    for (int k = 0; k < map_.n_pieces(); ++k)
+      adapted = adapted || extra[3 + SinterLaw::ProcessClock::PIECE_VALUES * k + 3] != map_.piece_scale(k);
+    if (adapt_on_) {                    // the run goes on with the time map as it was (A70)
+      map_ = written;
+      const double *w = &extra[3 + SinterLaw::ProcessClock::PIECE_VALUES * map_.n_pieces()];
+      n_samples_ = std::min(static_cast<int>(w[0]), static_cast<int>(SinterLaw::ADAPT_WINDOW));
+      for (int k = 0; k < SinterLaw::ADAPT_WINDOW; ++k) { samples_t_[k] = w[1 + k]; samples_lnV_[k] = w[1 + SinterLaw::ADAPT_WINDOW + k]; }
+    } else if (adapted) {
+      error->warning(FLERR, "fix sinter/temperature: the restart file's time map was adaptive (time_scale ... adapt); "
+                            "without adapt the built scales map the saved simulated time to another process time");
+    }
+  }
   t_last_ = process_time();
   // f_ID[7] before the first run after read_restart: the stage the next run continues (a restart
   // written mid-stage resumes that stage, in.cycle's resume_step)

@@ -8,7 +8,7 @@
      PATH    = text file of "time_s T_K" (si) or "time_min T_C" (process) lines, # comments,
                time 0 first
    KEYWORD = expansion a1 .. aN | reference Tref
-           | time_scale S [cold Sc] [hot Sh] | mass_scale M density rho1 .. rhoN | timestep DT
+           | time_scale S [cold Sc] [hot Sh] [adapt RATE SMAX] | mass_scale M density rho1 .. rhoN | timestep DT
            | thermal_lag TAU | grain_growth n k0 Q G0 m
 
    Prescribes the uniform temperature T(t) (piecewise_program.h; syntax: program_args.h), which the
@@ -21,6 +21,13 @@
    pairs) and in cooling ramps, t / Sh where contacts sinter (heating above T_on, holds at or
    above T_on; default Sh = S) (SinterLaw::ProcessClock); the contact model multiplies its
    mobility by the current scale (time_scale()), so diffusion runs S times faster.
+   adapt RATE SMAX (A70, adaptive_time_scale.h): in the cold and hot pieces the scale follows the
+   specimen's strain rate, S = RATE / (|d ln V/dt| + 3 alpha_max |dT/dt|) between the piece's Sc
+   or Sh and SMAX (V the box; the room-temperature holds, where the press loads, keep S), so
+   that the strain rate in simulated time stays near RATE [1/s]; it is decided every 125 steps
+   over the last 1000; it falls while a fix sinter/press on this clock lags its pressure (outside
+   its integral band), and rises only while the run in progress ends before its stage: run the
+   stages in runs of f_ID[15] steps (chunks of 10000), as in.cycle does. In restarts. RATE 0: off.
    mass_scale M density rho1 .. rhoN (A30): rmass = M rho_type 4/3 pi r_ref^3, set at every run's
    init (idempotent, so restarts and mass-scaled data files are not scaled twice).
    timestep DT: the real-mass time step; the run's step is DT sqrt(M).
@@ -37,8 +44,10 @@
          strictly before the stage's end in simulated time; the final stage's end step included)
      [9] steps left to [8] (what `run` needs to complete the stage; valid between runs)
      [10] fraction of the program done  [11] time scale [process s per simulated s]
-     [12] last step of the whole program  [13] programmed (furnace) T [K]  [14] grain size [m]
-     (0 without grain_growth)
+     [12] last step of the whole program (at the scales of now)  [13] programmed (furnace) T [K]
+     [14] grain size [m] (0 without grain_growth)  [15] steps of the next run: [9], with adapt at
+     most to the next multiple of 10000 steps  [16] stage of the next step (n_stages + 1 after the
+     program): a stage runs while [16] is its number  [17] process time of the program's end [s]
    Stage = segment of the schedule as written. State (program time) is written to restart files.
 ------------------------------------------------------------------------- */
 
@@ -50,6 +59,7 @@ FixStyle(sinter/temperature,FixSinterTemperature)
 #define LMP_FIX_SINTER_TEMPERATURE_H
 
 #include "fix.h"
+#include "adaptive_time_scale.h"
 #include "grain_growth.h"
 #include "piecewise_program.h"
 #include <vector>
@@ -85,6 +95,9 @@ public:
   // largest radius factor r / r_ref that any type reaches over the program (>= 1; A15)
   double largest_expansion_factor() const;
   double reference_temperature() const { return Tref_; }
+  // a fix sinter/press on this clock: whether its servo holds the target (within its integral
+  // band) after the last step; the adaptive scale rises only then (A70)
+  void servo_holds(bool holds) { servo_holds_ = holds; }
 
 private:
   void apply_temperature();
@@ -94,6 +107,8 @@ private:
   double process_time() const { return map_.process_time(clock_.t); }
   int stage_of_step(long long step) const;
   double lowest_activation_temperature() const;
+  void adapt_time_scale();
+  int restart_extra_size() const;
 
 public:
   // the schedule in process time (a fix sinter/press following this clock holds to its stages)
@@ -115,6 +130,11 @@ private:
   SinterLaw::GrainGrowth grain_;
   double G_;                   // grain size [m]
   double t_last_;              // process time of the last temperature update [s]
+  bool adapt_on_;              // time_scale ... adapt (A70)
+  SinterLaw::AdaptiveTimeScale adapt_;
+  bool servo_holds_;           // reported by a fix sinter/press (true without one)
+  int n_samples_;              // volume samples in the window, oldest first
+  double samples_t_[SinterLaw::ADAPT_WINDOW], samples_lnV_[SinterLaw::ADAPT_WINDOW];
   bool expand_;
   class FixPropertyAtom *fix_rref_;
   char *rref_name_;

@@ -12,7 +12,7 @@
    breakpoint X stays at its last value. Segment k (1-based) spans
    [t_{k-1}, t_k); `segment(t)` is n_segments()+1 past the end.
    Errors are returned as text (empty string = fine), for the caller to raise.
-   ProcessClock maps simulated time to process time (time scaling, A28-A29).
+   ProcessClock maps simulated time to process time (time scaling, A28-A29, A65, A70).
 ------------------------------------------------------------------------- */
 
 #ifndef LIGGGHTS_SINTER_PIECEWISE_PROGRAM_H
@@ -178,13 +178,13 @@ public:
       const double x0 = program.segment_start_value(k), x1 = program.segment_end_value(k);
       if (x1 > x0 && T_on > 0.0 && x0 < T_on && T_on < x1) {
         const double ts = t0 + (T_on - x0) / (x1 - x0) * (t1 - t0);
-        add(tau, t0, ts, cold, k);
-        add(tau, ts, t1, hot, k);
+        add(tau, t0, ts, cold, k, true);
+        add(tau, ts, t1, hot, k, true);
       } else if (x1 < x0 || (x1 > x0 && T_on > 0.0 && x1 <= T_on)) {
-        add(tau, t0, t1, cold, k);
+        add(tau, t0, t1, cold, k, T_on > 0.0);
       } else {
         const bool sinters = T_on > 0.0 && (x1 > x0 || x0 >= T_on);   // a ramp above T_on, a hot hold
-        add(tau, t0, t1, sinters ? hot : base, k);
+        add(tau, t0, t1, sinters ? hot : base, k, sinters);
       }
     }
     n_stages_ = program.n_segments();
@@ -210,12 +210,58 @@ public:
   }
   double end_time() const { return pieces_.empty() ? 0.0 : pieces_.back().tau1; }
 
-private:
-  struct Piece { double tau0, tau1, t0, scale; int stage; };
-
-  void add(double &tau, double t0, double t1, double scale, int stage)
+  // The cold and hot pieces (not the room-temperature holds at `base`, where the press loads and
+  // unloads) may change their scale as they go (A70): the rest of the piece from tau runs at
+  // `scale`, the later pieces move with its end. The past of the piece is not kept (the clock
+  // only moves forward), so the pieces stay as many as the schedule's.
+  bool adaptive(double tau) const { return tau < end_time() && piece(tau).adaptive; }
+  // the scale the piece of tau was built with (the least an adaptive scale takes)
+  double built_scale(double tau) const { return piece(tau).built; }
+  // the largest built scale of the adaptive pieces (0: none)
+  double largest_adaptive_scale() const
   {
-    Piece p = {tau, tau + (t1 - t0) / scale, t0, scale, stage};
+    double m = 0.0;
+    for (size_t i = 0; i < pieces_.size(); ++i) if (pieces_[i].adaptive && pieces_[i].built > m) m = pieces_[i].built;
+    return m;
+  }
+  // process time at which the piece of tau ends [s]
+  double piece_end_process_time(double tau) const { const Piece &p = piece(tau); return p.t0 + (p.tau1 - p.tau0) * p.scale; }
+  void rescale(double tau, double scale)
+  {
+    size_t i = 0;
+    while (i + 1 < pieces_.size() && tau >= pieces_[i].tau1) ++i;
+    Piece &p = pieces_[i];
+    if (scale == p.scale || !(tau < p.tau1)) return;
+    const double t = p.t0 + (tau - p.tau0) * p.scale, t_end = p.t0 + (p.tau1 - p.tau0) * p.scale;
+    const double shift = tau + (t_end - t) / scale - p.tau1;
+    p.tau0 = tau; p.t0 = t; p.scale = scale; p.tau1 += shift;
+    for (size_t j = i + 1; j < pieces_.size(); ++j) { pieces_[j].tau0 += shift; pieces_[j].tau1 += shift; }
+    identity_ = false;
+  }
+  // the pieces as numbers (restart files): PIECE_VALUES per piece
+  enum { PIECE_VALUES = 4 };
+  int n_pieces() const { return static_cast<int>(pieces_.size()); }
+  double piece_scale(int k) const { return pieces_[k].scale; }
+  void pieces_to(double *v) const
+  {
+    for (size_t i = 0; i < pieces_.size(); ++i) {
+      v[4 * i] = pieces_[i].tau0; v[4 * i + 1] = pieces_[i].tau1; v[4 * i + 2] = pieces_[i].t0; v[4 * i + 3] = pieces_[i].scale;
+    }
+  }
+  void pieces_from(const double *v)
+  {
+    for (size_t i = 0; i < pieces_.size(); ++i) {
+      pieces_[i].tau0 = v[4 * i]; pieces_[i].tau1 = v[4 * i + 1]; pieces_[i].t0 = v[4 * i + 2]; pieces_[i].scale = v[4 * i + 3];
+      if (pieces_[i].scale != 1.0) identity_ = false;
+    }
+  }
+
+private:
+  struct Piece { double tau0, tau1, t0, scale, built; int stage; bool adaptive; };
+
+  void add(double &tau, double t0, double t1, double scale, int stage, bool adaptive)
+  {
+    Piece p = {tau, tau + (t1 - t0) / scale, t0, scale, scale, stage, adaptive};
     pieces_.push_back(p);
     tau = p.tau1;
   }

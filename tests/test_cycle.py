@@ -197,6 +197,38 @@ def test_halving_the_time_scale(cycle, specimen, tmp_path):
     assert abs(a - b) < 0.005
 
 
+ADAPT_RATE = 0.4     # time_scale_adapt: strain rate in simulated time [1/s] (A70)
+
+
+def test_adaptive_time_scale_keeps_the_cycle(cycle, specimen, tmp_path):
+    """A70: with time_scale_adapt the cold and hot pieces run as fast as the specimen's strain rate
+    allows. Against the fixture's fixed-scale cycle: the same process (each stage ends at the same
+    process time), the punch pressure held and quasi-static as there, far fewer steps, the final
+    rho_rel within the scaling check's 0.005; and halving the target rate (the check on an
+    adaptive tolerance) moves it by less than 0.005."""
+    out, _ = cycle
+    fast, tight = tmp_path / "adapt", tmp_path / "adapt_half"
+    run_cycle(specimen / "dense.data", fast, time_scale_adapt=ADAPT_RATE)
+    run_cycle(specimen / "dense.data", tight, time_scale_adapt=ADAPT_RATE / 2)
+    ref, th, th2 = cycle_rows(out), cycle_rows(fast), cycle_rows(tight)
+    print(f"steps: fixed {ref.index[-1]}, adapt {ADAPT_RATE} {th.index[-1]}, {ADAPT_RATE / 2} {th2.index[-1]}; final "
+          f"rho_rel {ref.rho_rel.iloc[-1]:.5f} {th.rho_rel.iloc[-1]:.5f} {th2.rho_rel.iloc[-1]:.5f}")
+    assert th.index[-1] < 0.75 * ref.index[-1] and th.index[-1] < th2.index[-1]
+    # the stages end at the same process times: the row of stage k's last step (the next stage's
+    # first row, printed again at its run's setup) within a second (steps of <= 0.125 s)
+    for k in range(2, 6):
+        end_ref, end = ref[ref.stage == k].time.iloc[0], th[th.stage == k].time.iloc[0]
+        assert end == pytest.approx(end_ref, abs=1.0), (k, end, end_ref)
+    assert th.time.iloc[-1] == pytest.approx(ref.time.iloc[-1], abs=1.0)
+    err = (th.p_zz / P - 1).abs()
+    held = th.stage.isin([2, 3, 4])
+    assert err[held].max() < 0.10 and err[held].mean() < 0.02, (err[held].max(), err[held].mean())
+    assert err[th.stage == 3].max() < 0.03, err[th.stage == 3].max()
+    assert th[held].ke_el.max() < 1e-2, th[held].ke_el.max()
+    assert abs(th.rho_rel.iloc[-1] - ref.rho_rel.iloc[-1]) < 0.005
+    assert abs(th.rho_rel.iloc[-1] - th2.rho_rel.iloc[-1]) < 0.005
+
+
 def test_report_figures_and_vtk_on_the_real_cycle(cycle, tmp_path):
     """Issue 6 on real output: every single-run figure and the report from the reduced cycle, the
     CSVs equal to the DataFrames they come from, and a VTK snapshot."""

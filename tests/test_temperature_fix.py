@@ -6,6 +6,7 @@ the radii, each against a hand calculation (breakpoints written out below, r = r
 import math
 
 import numpy as np
+import pandas as pd
 import pytest
 
 import liggghts_sinter
@@ -351,6 +352,81 @@ def test_runs_of_steps_left_end_on_the_stage_ends(tmp_path):
     assert [int(b["temp[7]"].iloc[-1]) for b in run.thermo] == [1, 2, 3, 4, 5]
 
 
+# adapt (A70): one particle in a fixed box, so the only strain rate is the thermal one, 3 alpha |dT/dt|
+# = alpha/s at 20 K/min (alpha the largest coefficient); the scale it aims at is RATE / that
+ADAPT_RATE, ADAPT_MAX = 0.3, 50000.0
+ADAPT = SCALED + f" hot 1000 adapt {ADAPT_RATE} {ADAPT_MAX:g} " + EXPANSION   # hot: 1251 + 300 s at >= 1000
+# runs of f_ID[15] steps until the program is done (5 stages)
+RUN_TO_END = ("variable next_run equal f_temp[15]\nvariable next_stage equal f_temp[16]\nlabel again\n"
+              'run ${next_run}\nif "${next_stage} <= 5" then "jump SELF again"\n')
+ADAPT_OUT = ("timestep 1e-5\nthermo_style custom step f_temp[6] f_temp[5] f_temp[7] f_temp[11] f_temp[15] f_temp[16] "
+             "f_temp[17]\n"
+             "thermo_modify format float %.16g\nthermo 1\n")
+
+
+def test_adaptive_time_scale_follows_the_strain_rate_and_keeps_the_stages(tmp_path):
+    """One particle in a fixed box: the only strain rate is the thermal one, 3 alpha |dT/dt| =
+    alpha/s at 20 K/min (alpha the largest coefficient). By hand: the ramps aim at RATE / that from
+    their built scale (10000 cold, 1000 hot), rising by at most 1.1 every 125 steps; the hold at
+    1100 degC (no strain) rises until its end meets the chunk's; the room-temperature holds keep 1000. Every stage still
+    ends on its programmed process time, and the process time advances by scale x dt each step. A
+    run resumed from a restart written mid-chunk takes the same steps (A70)."""
+    dt = 1e-5
+    aim = ADAPT_RATE / (3 * max(ALPHA.values()) * 20 / 60)
+    script = common() + f"fix temp all sinter/temperature {ADAPT}\n" + ADAPT_OUT
+    run = run_liggghts(script + "restart 25000 tf.*.restart\n" + RUN_TO_END, tmp_path)
+    th = pd.concat(run.thermo).drop_duplicates("Step").set_index("Step")
+    t, T, stage, S = th["temp[6]"], th["temp[5]"], th["temp[7]"], th["temp[11]"]
+    assert len(run.thermo) > 5                                   # the stages ran in chunks
+    # a step advances the process time by the scale the last step left (f_ID[11] is the scale
+    # after the step's decision), but on the 5 steps that cross from one piece of the map to the next
+    step_dt, s_prev = np.diff(t.to_numpy()), S.to_numpy()[:-1]
+    off = ~np.isclose(step_dt, s_prev * dt, rtol=1e-6, atol=0)
+    assert off.sum() <= 5, th.index[1:][off]
+    # the last step of stage k: the nearest step to its programmed end, minus one (the stage end rule)
+    last = [int(th.index[stage == k][-1]) for k in range(1, 6)]
+    for k, step in enumerate(last[:-1]):
+        end = PROCESS_BREAKS[[1, 3, 4, 5][k]]
+        assert 0.5 * S[step] * dt <= end - t[step] <= 1.5 * S[step] * dt * (1 + 1e-9), (k + 1, step, t[step], end)
+    assert t[last[-1]] == pytest.approx(PROCESS_BREAKS[-1], abs=1000 * dt)
+    assert T[last[2]] == pytest.approx(1100.0, abs=1e-9)
+    assert (th["temp[17]"] == PROCESS_BREAKS[-1]).all()
+    # the scales by hand
+    assert (S[stage == 1] == 1000).all() and (S[stage == 5].iloc[2:] == 1000).all()   # from its 2nd step on
+    cold = (stage == 2) & (T < T_ON - 273.15 - 1)
+    hot_ramp = (stage == 2) & (T > T_ON - 273.15 + 1)
+    assert 10000 <= S[cold].min() <= 11000 and S[cold].max() == pytest.approx(aim, rel=1e-12)
+    assert S[hot_ramp].min() >= 1000 and S[hot_ramp].iloc[-1] == pytest.approx(aim, rel=1e-12)
+    assert S[stage == 4].max() == pytest.approx(aim, rel=1e-12)
+    # within a piece (same stage as the step before and after, same side of T_on: a piece ends up
+    # to 1.5 steps after its stage's last step) a rise is at most 1.1
+    st, Tc = stage.to_numpy(), T.to_numpy() > T_ON - 273.15
+    same = (st[1:] == st[:-1]) & (np.roll(st, 1)[:-1] == st[:-1]) & (Tc[1:] == Tc[:-1])
+    assert (S.to_numpy()[1:] / S.to_numpy()[:-1])[same].max() <= 1.1 * (1 + 1e-12)
+    # no strain in the hold: its scale rises until its end meets the end of the chunk in progress
+    # (the cap) less one step: its last step is one after the chunk's (a multiple of 10000), so that
+    # the next run's setup schedules the outputs of the stage's end
+    assert S[stage == 3].max() > 3 * 1000 and (last[2] - 1) % 10000 == 0
+    assert last[-1] < 0.3 * SIM_BREAKS[-1] / dt                  # at the built scales: 219 390 steps
+    # resumed from the restart of step 25000 (in the hot heating, mid-chunk): the same steps
+    resume = (f"read_restart tf.25000.restart\ncommunicate single vel yes\nnewton off\nneigh_modify delay 0\n"
+              + materials() + "pair_style gran model hertz tangential history\npair_coeff * *\n"
+              + f"fix temp all sinter/temperature {ADAPT}\n" + ADAPT_OUT + RUN_TO_END)
+    cont = run_liggghts(resume, tmp_path)
+    tc = pd.concat(cont.thermo).drop_duplicates("Step").set_index("Step")
+    assert tc.index[0] == 25000 and tc.index[-1] == last[-1]
+    ref = th.loc[tc.index]
+    # to rounding: the clock is re-based at each run's start (t_base + n dt), as without adapt
+    np.testing.assert_allclose(tc["temp[11]"], ref["temp[11]"], rtol=1e-10)
+    np.testing.assert_allclose(tc["temp[6]"], ref["temp[6]"], rtol=1e-12)
+    assert (tc["temp[7]"] == ref["temp[7]"]).all()
+    # the same file continued without adapt: the built scales would map its simulated time to
+    # another process time; one warning says so
+    plain = run_liggghts(resume.replace(f" adapt {ADAPT_RATE} {ADAPT_MAX:g}", "").replace(RUN_TO_END, "run 10\n"),
+                         tmp_path)
+    assert any("time map was adaptive" in line for line in plain.stdout.splitlines() if line.startswith("WARNING"))
+
+
 def test_no_time_scale_keeps_simulated_time(tmp_path):
     """Without time_scale the process time is the simulated time and the scale is 1."""
     run = run_liggghts(common() + f"fix temp all sinter/temperature {PROGRAM}\n" + outputs(dt=0.25, n=12)
@@ -467,6 +543,14 @@ ERRORS = [
          ["cold/hot needs the activation temperatures", "sinterActivationTemperature"]),
     case("hot-without-T_on", "UNFIX start 293.15 hold 10 time_scale 10 hot 100",
          ["cold/hot needs the activation temperatures", "sinterActivationTemperature"]),
+    case("adapt-too-few", "start 1673.15 hold 10 time_scale 10 adapt 0.2",
+         ["syntax is 'time_scale S [cold Sc] [hot Sh] adapt RATE SMAX'"]),
+    case("adapt-negative", "start 1673.15 hold 10 time_scale 10 adapt -1 100", ["target strain rate must be > 0", "got -1"]),
+    case("adapt-not-a-number", "start 1673.15 hold 10 time_scale 10 adapt fast 100", ["adapt RATE expects a number", "'fast'"]),
+    case("adapt-ceiling-below-hot", "start 1673.15 hold 10 time_scale 10 hot 100 adapt 0.2 50",
+         ["largest scale SMAX must be >= the cold and hot scales (100)", "got 50"]),
+    case("adapt-without-T_on", "UNFIX start 293.15 hold 10 time_scale 10 adapt 0.2 100",
+         ["needs the activation temperatures", "sinterActivationTemperature"]),
     case("mass-scale-0", "start 293.15 hold 10 mass_scale 0 density 1 1 1", ["mass_scale must be > 0"]),
     case("mass-scale-no-density", "start 293.15 hold 10 mass_scale 10 5910 3970 0",
          ["syntax is 'mass_scale M density rho1 .. rho3'"]),

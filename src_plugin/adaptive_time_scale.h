@@ -1,0 +1,74 @@
+/* ----------------------------------------------------------------------
+   liggghts-sinter: a time scale that follows the densification (A70).
+
+   Time scaling is quasi-static while the strain rate in simulated time, S * (strain rate in
+   process time), stays small against the elastic wave transit (A19). A fixed hot scale must be
+   chosen for the fastest densification of the cycle (NiAl-Al2O3 at 1400 degC: 2e-4 1/s at the end
+   of heating), while the rate is ~15x lower at the start of the hot heating and at the end of the
+   hold. This controller keeps the simulated strain rate near a target instead:
+       S* = rate_target / (|d ln V/dt| + 3 alpha_max |dT/dt|)      (process time, 1/s)
+   V the specimen volume (the periodic box, A8), the second term the thermal strain rate that
+   the contacts carry even where the box does not move; S = clamp(S*, floor, ceiling), rising by
+   at most `growth` per decision, falling at once, and falling by `growth` per decision while the
+   punch servo lags its target. Plain C++, no LIGGGHTS types.
+------------------------------------------------------------------------- */
+
+#ifndef LIGGGHTS_SINTER_ADAPTIVE_TIME_SCALE_H
+#define LIGGGHTS_SINTER_ADAPTIVE_TIME_SCALE_H
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace SinterLaw {
+
+struct AdaptiveTimeScale {
+  double rate_target;   // strain rate in simulated time [1/s]
+  double ceiling;       // largest scale [process s per simulated s]
+  double growth;        // largest factor of one rise
+  AdaptiveTimeScale() : rate_target(0.0), ceiling(0.0), growth(1.1) {}
+};
+
+// the samples of the measured volume: a window of WINDOW decisions, one every EVERY steps
+enum { ADAPT_EVERY = 125, ADAPT_WINDOW = 8, ADAPT_CHUNK = 10000 };
+
+// "" or the reason the parameters are out of range (floor: the largest scale of an adaptive piece)
+inline std::string check_adaptive_time_scale(const AdaptiveTimeScale &a, double floor)
+{
+  char msg[200];
+  if (!(a.rate_target > 0.0) || !std::isfinite(a.rate_target)) {
+    snprintf(msg, sizeof(msg), "adapt: target strain rate must be > 0 1/s (simulated time), got %g", a.rate_target);
+    return msg;
+  }
+  if (!(a.ceiling >= floor) || !std::isfinite(a.ceiling)) {
+    snprintf(msg, sizeof(msg), "adapt: largest scale SMAX must be >= the cold and hot scales (%g), got %g", floor, a.ceiling);
+    return msg;
+  }
+  return "";
+}
+
+// the strain rate the contacts see [1/s of process time]: the volume's and the thermal one
+inline double specimen_strain_rate(double lnV_now, double lnV_then, double dt_process, double alpha_max, double dTdt)
+{
+  const double box = dt_process > 0.0 ? std::fabs(lnV_now - lnV_then) / dt_process : 0.0;
+  return box + 3.0 * alpha_max * std::fabs(dTdt);
+}
+
+// the next scale from the current one and the measured rate [1/s of process time]; floor <= result
+// <= min(ceiling, cap), cap the largest scale that keeps the stage's end after the run's end. While
+// the punch servo lags its target (servo_holds false) the scale falls by `growth` per decision:
+// the servo's integral is frozen outside its band (A66), so only a slower strain rate in
+// simulated time lets it catch up.
+inline double next_time_scale(const AdaptiveTimeScale &a, double scale, double rate, double floor, double cap,
+                              bool servo_holds = true)
+{
+  const double wanted = rate > 0.0 ? a.rate_target / rate : a.ceiling;
+  double s = std::min(wanted, a.ceiling);
+  if (!servo_holds) s = std::min(s, scale / a.growth);
+  else if (s > scale) s = std::min(s, std::max(scale, std::min(scale * a.growth, cap)));   // rise slowly, within the run
+  return std::max(s, floor);
+}
+
+}  // namespace SinterLaw
+
+#endif

@@ -1,0 +1,100 @@
+// The adaptive time scale (A70, adaptive_time_scale.h) and the rescaling of a piece of the
+// time map (piecewise_program.h: ProcessClock::rescale), against hand calculations.
+#include "adaptive_time_scale.h"
+#include "check.h"
+#include "piecewise_program.h"
+
+using namespace SinterLaw;
+
+namespace {
+
+// 300 K hold 100 s | ramp to 1300 K at 1 K/s (1000 s; T_on 800 K: cold 500 s, hot 500 s) | hold 200 s
+PiecewiseLinearProgram schedule()
+{
+  PiecewiseLinearProgram p("temperature", "K", true, 5000.0);
+  p.start(300.0);
+  p.hold(100.0);
+  p.ramp_rate(1300.0, 1.0);
+  p.hold(200.0);
+  return p;
+}
+
+void controller()
+{
+  AdaptiveTimeScale a;
+  a.rate_target = 0.2;
+  a.ceiling = 20000.0;
+  a.growth = 1.1;
+  CHECK(check_adaptive_time_scale(a, 1000.0).empty());
+  CHECK(!check_adaptive_time_scale(a, 30000.0).empty());          // ceiling below the floor
+  AdaptiveTimeScale bad = a;
+  bad.rate_target = 0.0;
+  CHECK(check_adaptive_time_scale(bad, 1000.0).find("target strain rate") != std::string::npos);
+
+  // the rate: |ln(0.99) - ln(1)| / 50 s + 3 * 1.5e-5 * 0.5 K/s
+  const double r = specimen_strain_rate(std::log(0.99), 0.0, 50.0, 1.5e-5, -0.5);
+  CHECK(check::close(r, -std::log(0.99) / 50.0 + 2.25e-5, 1e-14, 0.0));
+  CHECK(specimen_strain_rate(0.0, 0.0, 0.0, 0.0, 0.0) == 0.0);
+
+  // a rate of 1e-4: wanted 2000 -> from 1000 it rises by 1.1 per decision, never past 2000
+  CHECK(check::close(next_time_scale(a, 1000.0, 1e-4, 1000.0, 1e30), 1100.0, 1e-14, 0.0));
+  CHECK(check::close(next_time_scale(a, 1900.0, 1e-4, 1000.0, 1e30), 2000.0, 1e-14, 0.0));
+  // falls at once, not below the floor
+  CHECK(check::close(next_time_scale(a, 5000.0, 1e-4, 1000.0, 1e30), 2000.0, 1e-14, 0.0));
+  CHECK(check::close(next_time_scale(a, 5000.0, 1.0, 1000.0, 1e30), 1000.0, 1e-14, 0.0));
+  // no motion: toward the ceiling; the cap (the run's end) stops a rise but never forces a fall
+  CHECK(check::close(next_time_scale(a, 19000.0, 0.0, 1000.0, 1e30), 20000.0, 1e-14, 0.0));
+  CHECK(check::close(next_time_scale(a, 1000.0, 1e-5, 1000.0, 1050.0), 1050.0, 1e-14, 0.0));
+  CHECK(check::close(next_time_scale(a, 1500.0, 1e-5, 1000.0, 900.0), 1500.0, 1e-14, 0.0));
+  // a lagging servo: down by 1.1 per decision whatever the rate asks, not below the floor
+  CHECK(check::close(next_time_scale(a, 1500.0, 1e-5, 1000.0, 1e30, false), 1500.0 / 1.1, 1e-14, 0.0));
+  CHECK(check::close(next_time_scale(a, 1050.0, 0.0, 1000.0, 1e30, false), 1000.0, 1e-14, 0.0));
+  CHECK(check::close(next_time_scale(a, 5000.0, 1e-4, 1000.0, 1e30, false), 2000.0, 1e-14, 0.0));
+}
+
+void rescale_a_hot_piece()
+{
+  ProcessClock c;
+  const PiecewiseLinearProgram p = schedule();
+  c.build(p, 10.0, 100.0, 800.0, 20.0);
+  // pieces: hold 100 s / 10 = 10 | cold 500 s / 100 = 5 | hot 500 s / 20 = 25 | hot hold 200 s / 20 = 10
+  CHECK(check::close(c.stage_end(2), 40.0, 1e-14, 0.0));
+  CHECK(check::close(c.end_time(), 50.0, 1e-14, 0.0));
+  // the room-temperature hold keeps its scale; the cold and hot pieces may change theirs
+  CHECK(!c.adaptive(5.0) && c.adaptive(12.0) && c.adaptive(20.0) && c.adaptive(45.0) && !c.adaptive(60.0));
+  CHECK(c.built_scale(12.0) == 100.0 && c.built_scale(20.0) == 20.0 && c.largest_adaptive_scale() == 100.0);
+  // at tau 20 (process 600 + 5 * 20 = 700 s) the heating's hot rest (1100 - 700 = 400 s) goes at 40
+  CHECK(check::close(c.process_time(20.0), 700.0, 1e-14, 0.0));
+  CHECK(check::close(c.piece_end_process_time(20.0), 1100.0, 1e-14, 0.0));
+  c.rescale(20.0, 40.0);
+  CHECK(check::close(c.process_time(20.0), 700.0, 1e-14, 0.0));      // continuous
+  CHECK(check::close(c.scale(20.0), 40.0, 1e-14, 0.0));
+  CHECK(check::close(c.stage_end(2), 30.0, 1e-14, 0.0));             // 20 + 400 / 40
+  CHECK(check::close(c.process_time(25.0), 900.0, 1e-14, 0.0));
+  CHECK(check::close(c.stage_end(3), 40.0, 1e-14, 0.0));             // the hold moved with it, still 200 / 20
+  CHECK(check::close(c.process_time(35.0), 1200.0, 1e-14, 0.0));
+  CHECK(c.stage(29.9) == 2 && c.stage(30.0) == 3);
+  CHECK(c.built_scale(20.0) == 20.0);                                // the floor stays
+  // a second change in the same piece; the pieces stay as many
+  c.rescale(25.0, 10.0);
+  CHECK(check::close(c.stage_end(2), 45.0, 1e-14, 0.0));             // 25 + 200 / 10
+  CHECK(check::close(c.end_time(), 55.0, 1e-14, 0.0));
+  CHECK(c.n_pieces() == 4);
+  // the pieces as numbers, back into a map built from the same schedule: the same clock
+  std::vector<double> v(ProcessClock::PIECE_VALUES * c.n_pieces());
+  c.pieces_to(&v[0]);
+  ProcessClock d;
+  d.build(p, 10.0, 100.0, 800.0, 20.0);
+  d.pieces_from(&v[0]);
+  for (double tau = 0.0; tau < 55.0; tau += 0.7) CHECK(d.process_time(tau) == c.process_time(tau) || tau < 25.0);
+  CHECK(d.stage_end(2) == c.stage_end(2) && d.end_time() == c.end_time());
+}
+
+}  // namespace
+
+int main()
+{
+  controller();
+  rescale_a_hot_piece();
+  return check::report("test_adaptive_time_scale");
+}
