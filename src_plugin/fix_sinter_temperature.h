@@ -36,7 +36,7 @@
    stay on the program. grain_growth n k0 Q G0 m (A50, grain_growth.h; SI: -, m^n/s, J/mol, m, -):
    G^n - G0^n = k0 int exp(-Q/RT) dt over the specimen temperature in process time; the law's
    mobility is multiplied by (G0/G)^m (mobility_factor()). Both off by default; both in restarts.
-   Output: f_ID = T [K]; f_ID[1..12] =
+   Output: f_ID = T [K]; f_ID[1..17] =
      [1] T [K]  [2] segment (1-based)  [3] simulated program time [s]
      [4] dT/dt [K/s of process time]  [5] T [degC]  [6] process time [s]
      [7] stage of the step in progress (at a run's start: the stage it begins)

@@ -1,5 +1,5 @@
 """fix sinter/temperature (src_plugin/fix_sinter_temperature.*): the prescribed program T(t), its
-outputs f_ID[1..12], programs from files, process units, the time map of time_scale (cold/hot,
+outputs f_ID[1..17], programs from files, process units, the time map of time_scale (cold/hot,
 split at T_on), stages and their last steps, mass scaling, restarts and the thermal expansion of
 the radii, each against a hand calculation (breakpoints written out below, r = r_ref (1 + alpha
 (T - Tref)))."""
