@@ -6,11 +6,14 @@
    chosen for the fastest densification of the cycle (NiAl-Al2O3 at 1400 degC: 2e-4 1/s at the end
    of heating), while the rate is ~15x lower at the start of the hot heating and at the end of the
    hold. This controller keeps the simulated strain rate near a target instead:
-       S* = rate_target / (|d ln V/dt| + 3 alpha_max |dT/dt|)      (process time, 1/s)
+       S* = rate_target / max(|d ln V/dt|, 3 alpha_max |dT/dt|)      (process time, 1/s)
    V the specimen volume (the periodic box, A8), the second term the thermal strain rate that
-   the contacts carry even where the box does not move; S = clamp(S*, floor, ceiling), rising by
+   the contacts carry even where the box does not move (where it follows them, as in the cold
+   ramps under the punch, the two are one strain: the larger, not the sum); S = clamp(S*, floor, ceiling), rising by
    at most `growth` per decision, falling at once, and falling by `growth` per decision while the
-   punch servo lags its target. Plain C++, no LIGGGHTS types.
+   punch servo lags its target. The cold pieces (elastic ramps, A13) have a ceiling of their own:
+   their strain is thermal only, while in the hot pieces sintering events come S times faster.
+   Plain C++, no LIGGGHTS types.
 ------------------------------------------------------------------------- */
 
 #ifndef LIGGGHTS_SINTER_ADAPTIVE_TIME_SCALE_H
@@ -24,9 +27,11 @@ namespace SinterLaw {
 
 struct AdaptiveTimeScale {
   double rate_target;   // strain rate in simulated time [1/s]
-  double ceiling;       // largest scale [process s per simulated s]
+  double ceiling;       // largest scale of the hot pieces [process s per simulated s]
+  double ceiling_cold;  // largest scale of the cold pieces
   double growth;        // largest factor of one rise
-  AdaptiveTimeScale() : rate_target(0.0), ceiling(0.0), growth(1.1) {}
+  AdaptiveTimeScale() : rate_target(0.0), ceiling(0.0), ceiling_cold(0.0), growth(1.1) {}
+  double ceiling_of(bool hot) const { return hot ? ceiling : ceiling_cold; }
 };
 
 // the samples of the measured volume: a window of WINDOW decisions, one every EVERY steps
@@ -44,26 +49,32 @@ inline std::string check_adaptive_time_scale(const AdaptiveTimeScale &a, double 
     snprintf(msg, sizeof(msg), "adapt: largest scale SMAX must be >= the cold and hot scales (%g), got %g", floor, a.ceiling);
     return msg;
   }
+  if (!(a.ceiling_cold >= a.ceiling) || !std::isfinite(a.ceiling_cold)) {
+    snprintf(msg, sizeof(msg), "adapt: largest scale of the cold pieces (cold_max) must be >= SMAX (%g), got %g", a.ceiling,
+             a.ceiling_cold);
+    return msg;
+  }
   return "";
 }
 
-// the strain rate the contacts see [1/s of process time]: the volume's and the thermal one
+// the strain rate the contacts see [1/s of process time]: the volume's or the thermal one, the larger
 inline double specimen_strain_rate(double lnV_now, double lnV_then, double dt_process, double alpha_max, double dTdt)
 {
   const double box = dt_process > 0.0 ? std::fabs(lnV_now - lnV_then) / dt_process : 0.0;
-  return box + 3.0 * alpha_max * std::fabs(dTdt);
+  return std::max(box, 3.0 * alpha_max * std::fabs(dTdt));
 }
 
 // the next scale from the current one and the measured rate [1/s of process time]; floor <= result
-// <= min(ceiling, cap), cap the largest scale that keeps the stage's end after the run's end. While
+// <= min(ceiling of the piece, cap), cap the largest scale that keeps the stage's end after the run's end. While
 // the punch servo lags its target (servo_holds false) the scale falls by `growth` per decision:
 // the servo's integral is frozen outside its band (A66), so only a slower strain rate in
 // simulated time lets it catch up.
-inline double next_time_scale(const AdaptiveTimeScale &a, double scale, double rate, double floor, double cap,
+inline double next_time_scale(const AdaptiveTimeScale &a, bool hot, double scale, double rate, double floor, double cap,
                               bool servo_holds = true)
 {
-  const double wanted = rate > 0.0 ? a.rate_target / rate : a.ceiling;
-  double s = std::min(wanted, a.ceiling);
+  const double ceiling = a.ceiling_of(hot);
+  const double wanted = rate > 0.0 ? a.rate_target / rate : ceiling;
+  double s = std::min(wanted, ceiling);
   if (!servo_holds) s = std::min(s, scale / a.growth);
   else if (s > scale) s = std::min(s, std::max(scale, std::min(scale * a.growth, cap)));   // rise slowly, within the run
   return std::max(s, floor);

@@ -156,7 +156,7 @@ void FixSinterPress::init()
   const int icompute = modify->find_compute(id_press_);
   if (icompute < 0) error->all(FLERR, "fix sinter/press: its pressure compute was deleted");
   pressure_ = modify->compute[icompute];
-  clock_.rebase(update->ntimestep);
+  clock_.continue_at(update->ntimestep, update->dt);
   if (id_clock_) clock_fix_ = find_clock();
 
   pair_ = force->pair_match("gran", 0);

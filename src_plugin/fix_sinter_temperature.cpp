@@ -59,12 +59,18 @@ FixSinterTemperature::FixSinterTemperature(LAMMPS *lmp, int narg, char **arg) :
       }
       if (iarg < narg && strcmp(arg[iarg], "adapt") == 0) {   // A70
         if (iarg + 2 >= narg)
-          error->all(FLERR, "fix sinter/temperature: syntax is 'time_scale S [cold Sc] [hot Sh] adapt RATE SMAX' (target strain "
-                            "rate [1/s of simulated time], largest scale of the cold and hot pieces)");
+          error->all(FLERR, "fix sinter/temperature: syntax is 'time_scale S [cold Sc] [hot Sh] adapt RATE SMAX [cold_max SMAXc]' "
+                            "(target strain rate [1/s of simulated time], largest scale of the hot pieces, of the cold ones)");
         adapt_.rate_target = LIGGGHTS_SINTER::parse_number(error, FIXNAME, arg[iarg + 1], "time_scale adapt RATE");
         adapt_.ceiling = LIGGGHTS_SINTER::parse_number(error, FIXNAME, arg[iarg + 2], "time_scale adapt SMAX");
+        adapt_.ceiling_cold = adapt_.ceiling;
         adapt_on_ = adapt_.rate_target != 0.0;   // RATE 0: off
         iarg += 3;
+        if (iarg < narg && strcmp(arg[iarg], "cold_max") == 0) {
+          if (iarg + 1 >= narg) error->all(FLERR, "fix sinter/temperature: time_scale adapt ... cold_max needs a value (largest scale of the cold pieces)");
+          adapt_.ceiling_cold = LIGGGHTS_SINTER::parse_number(error, FIXNAME, arg[iarg + 1], "time_scale adapt cold_max");
+          iarg += 2;
+        }
       }
     } else if (strcmp(kw, "mass_scale") == 0) {
       if (iarg + 2 + ntypes >= narg || strcmp(arg[iarg + 2], "density") != 0) {
@@ -196,7 +202,7 @@ int FixSinterTemperature::setmask()
 
 void FixSinterTemperature::init()
 {
-  clock_.rebase(update->ntimestep);
+  clock_.continue_at(update->ntimestep, update->dt);
   if (expand_) {
     fix_rref_ = static_cast<FixPropertyAtom *>(modify->find_fix_property(rref_name_, "property/atom", "scalar", 0, 0, style));
   }
@@ -301,7 +307,7 @@ void FixSinterTemperature::adapt_time_scale()
   // within the run at its start does not end within it (the next run's setup schedules the outputs
   // of the stage's end, e.g. in.cycle's stage-end snapshot)
   const double cap = (map_.piece_end_process_time(clock_.t) - t) / ((steps_to_run_end + 2.0) * update->dt);
-  const double next = SinterLaw::next_time_scale(adapt_, scale, rate, map_.built_scale(clock_.t), cap, servo_holds_);
+  const double next = SinterLaw::next_time_scale(adapt_, map_.hot(clock_.t), scale, rate, map_.built_scale(clock_.t), cap, servo_holds_);
   if (next != scale) map_.rescale(clock_.t, next);
 }
 
@@ -402,7 +408,6 @@ void FixSinterTemperature::restart(char *buf)
 {
   double head[3];   // T, G, the pieces of the time map; then the pieces and the samples
   LIGGGHTS_SINTER::read_program_state(error, FIXNAME, buf, clock_, program_, head, 3);
-  T_ = lag_time_ > 0.0 ? head[0] : program_.value(process_time());
   if (grain_on_ && head[1] > 0.0) G_ = head[1];
   const double *list = reinterpret_cast<const double *>(buf);
   const bool same_map = static_cast<int>(list[1]) == program_.n_segments() && list[2] == program_.end_time() &&
@@ -411,19 +416,25 @@ void FixSinterTemperature::restart(char *buf)
     const double *extra = list + LIGGGHTS_SINTER::PROGRAM_STATE_SIZE;
     SinterLaw::ProcessClock written = map_;
     written.pieces_from(&extra[3]);
-    bool adapted = false;
-    for (int k = 0; k < map_.n_pieces(); ++k)
-      adapted = adapted || extra[3 + SinterLaw::ProcessClock::PIECE_VALUES * k + 3] != map_.piece_scale(k);
-    if (adapt_on_) {                    // the run goes on with the time map as it was (A70)
-      map_ = written;
+    if (map_.has_scales_of(written, adapt_on_)) {
+      if (adapt_on_) map_ = written;    // the run goes on with the time map as it was, exactly (A67, A70)
+    } else {
+      // other scales than the run that wrote it (or its map adapted and this fix does not adapt):
+      // the saved state keeps its process time, the rest of the schedule runs at this fix's scales
+      const double t_saved = written.process_time(clock_.t);
+      map_.continue_from(clock_.t, t_saved);
+      char msg[300];
+      snprintf(msg, sizeof(msg), "fix sinter/temperature: the time scales differ from those of the run that wrote the "
+                                 "restart file: going on from its process time %.6g s at this fix's scales", t_saved);
+      error->warning(FLERR, msg);
+    }
+    if (adapt_on_) {                    // the volume samples of the last decisions
       const double *w = &extra[3 + SinterLaw::ProcessClock::PIECE_VALUES * map_.n_pieces()];
       n_samples_ = std::min(static_cast<int>(w[0]), static_cast<int>(SinterLaw::ADAPT_WINDOW));
       for (int k = 0; k < SinterLaw::ADAPT_WINDOW; ++k) { samples_t_[k] = w[1 + k]; samples_lnV_[k] = w[1 + SinterLaw::ADAPT_WINDOW + k]; }
-    } else if (adapted) {
-      error->warning(FLERR, "fix sinter/temperature: the restart file's time map was adaptive (time_scale ... adapt); "
-                            "without adapt the built scales map the saved simulated time to another process time");
     }
   }
+  T_ = lag_time_ > 0.0 ? head[0] : program_.value(process_time());
   t_last_ = process_time();
   // f_ID[7] before the first run after read_restart: the stage the next run continues (a restart
   // written mid-stage resumes that stage, in.cycle's resume_step)

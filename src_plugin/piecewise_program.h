@@ -145,12 +145,19 @@ private:
 };
 
 // Program time of a fix that follows a program: t = t_base + (step - step_base) dt, exact
-// multiples of dt, re-based at each run's start (dt may change between runs).
+// multiples of dt. At a run's start the base moves only where the formula would not continue the
+// time there is (dt changed, reset_timestep, a restart of a run that had moved it): a run resumed
+// from a restart then computes its times from the base of the run that wrote it (0, 0), to the
+// last bit (A67; the adaptive scale's decisions read them, A70).
 struct ProgramClock {
   double t, t_base;
   long long step_base;
   ProgramClock() : t(0.0), t_base(0.0), step_base(0) {}
-  void rebase(long long step) { t_base = t; step_base = step; }
+  void continue_at(long long step, double dt)
+  {
+    const bool continues = step >= step_base && std::fabs(t_base + (step - step_base) * dt - t) <= 1e-9 * dt;
+    if (!continues) { t_base = t; step_base = step; }
+  }
   double advance(long long step, double dt) { return t = t_base + (step - step_base) * dt; }
 };
 
@@ -178,13 +185,13 @@ public:
       const double x0 = program.segment_start_value(k), x1 = program.segment_end_value(k);
       if (x1 > x0 && T_on > 0.0 && x0 < T_on && T_on < x1) {
         const double ts = t0 + (T_on - x0) / (x1 - x0) * (t1 - t0);
-        add(tau, t0, ts, cold, k, true);
-        add(tau, ts, t1, hot, k, true);
+        add(tau, t0, ts, cold, k, true, false);
+        add(tau, ts, t1, hot, k, true, true);
       } else if (x1 < x0 || (x1 > x0 && T_on > 0.0 && x1 <= T_on)) {
-        add(tau, t0, t1, cold, k, T_on > 0.0);
+        add(tau, t0, t1, cold, k, T_on > 0.0, false);
       } else {
         const bool sinters = T_on > 0.0 && (x1 > x0 || x0 >= T_on);   // a ramp above T_on, a hot hold
-        add(tau, t0, t1, sinters ? hot : base, k, sinters);
+        add(tau, t0, t1, sinters ? hot : base, k, sinters, sinters);
       }
     }
     n_stages_ = program.n_segments();
@@ -217,6 +224,8 @@ public:
   bool adaptive(double tau) const { return tau < end_time() && piece(tau).adaptive; }
   // the scale the piece of tau was built with (the least an adaptive scale takes)
   double built_scale(double tau) const { return piece(tau).built; }
+  // a hot piece (contacts sinter: heating above T_on, a hold at or above it), not a cold ramp
+  bool hot(double tau) const { return piece(tau).hot; }
   // the largest built scale of the adaptive pieces (0: none)
   double largest_adaptive_scale() const
   {
@@ -225,7 +234,7 @@ public:
     return m;
   }
   // process time at which the piece of tau ends [s]
-  double piece_end_process_time(double tau) const { const Piece &p = piece(tau); return p.t0 + (p.tau1 - p.tau0) * p.scale; }
+  double piece_end_process_time(double tau) const { return end_process_time(piece(tau)); }
   void rescale(double tau, double scale)
   {
     size_t i = 0;
@@ -238,10 +247,33 @@ public:
     for (size_t j = i + 1; j < pieces_.size(); ++j) { pieces_[j].tau0 += shift; pieces_[j].tau1 += shift; }
     identity_ = false;
   }
+  // A restart whose time map was built with other scales (or adapted, and this map does not adapt):
+  // tau is to be process time t (the saved state's), the rest of the schedule at this map's scales.
+  // The piece that holds t passes through (tau, t); the later pieces follow it, the earlier ones
+  // end at tau (the clock only moves forward).
+  void continue_from(double tau, double t)
+  {
+    if (pieces_.empty()) return;
+    size_t i = 0;
+    while (i + 1 < pieces_.size() && t >= end_process_time(pieces_[i])) ++i;
+    const double shift = tau - (pieces_[i].tau0 + (t - pieces_[i].t0) / pieces_[i].scale);
+    for (size_t j = 0; j < pieces_.size(); ++j) { pieces_[j].tau0 += shift; pieces_[j].tau1 += shift; }
+    identity_ = false;
+  }
+  // whether `other` (from a restart file, same schedule) has this map's scales: every piece at its
+  // built scale, or with `adapting` the adaptive ones at or above it (then `other` goes on as is)
+  bool has_scales_of(const ProcessClock &other, bool adapting) const
+  {
+    if (other.pieces_.size() != pieces_.size()) return false;
+    for (size_t i = 0; i < pieces_.size(); ++i) {
+      const double s = other.pieces_[i].scale, b = pieces_[i].built;
+      if (adapting && pieces_[i].adaptive ? !(s >= b * (1.0 - 1e-12)) : std::fabs(s - b) > 1e-12 * b) return false;
+    }
+    return true;
+  }
   // the pieces as numbers (restart files): PIECE_VALUES per piece
   enum { PIECE_VALUES = 4 };
   int n_pieces() const { return static_cast<int>(pieces_.size()); }
-  double piece_scale(int k) const { return pieces_[k].scale; }
   void pieces_to(double *v) const
   {
     for (size_t i = 0; i < pieces_.size(); ++i) {
@@ -257,14 +289,16 @@ public:
   }
 
 private:
-  struct Piece { double tau0, tau1, t0, scale, built; int stage; bool adaptive; };
+  struct Piece { double tau0, tau1, t0, scale, built; int stage; bool adaptive, hot; };
 
-  void add(double &tau, double t0, double t1, double scale, int stage, bool adaptive)
+  void add(double &tau, double t0, double t1, double scale, int stage, bool adaptive, bool hot)
   {
-    Piece p = {tau, tau + (t1 - t0) / scale, t0, scale, scale, stage, adaptive};
+    Piece p = {tau, tau + (t1 - t0) / scale, t0, scale, scale, stage, adaptive, hot};
     pieces_.push_back(p);
     tau = p.tau1;
   }
+
+  static double end_process_time(const Piece &p) { return p.t0 + (p.tau1 - p.tau0) * p.scale; }
 
   const Piece &piece(double tau) const
   {

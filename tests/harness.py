@@ -204,3 +204,33 @@ def precise_cycle(folder: Path) -> Path:
     path = folder / "in.cycle"
     path.write_text(text)
     return path
+
+
+def after_loading(specimen: Path, folder: Path, **variables):
+    """The last thermo row of stage 1 of in.cycle, run alone (the script cut after the stage's
+    restart; the cut must match) on SPECIMEN/dense.data with extra -var pairs."""
+    text = (REPO / "examples" / "hot_press" / "in.cycle").read_text()
+    cut = "write_restart ${out}/stage_1.restart\n"
+    assert text.count(cut) == 1, "in.cycle has no single end of stage 1 to cut at"
+    folder.mkdir(parents=True)
+    script = folder / "in.stage1"
+    script.write_text(text[: text.index(cut) + len(cut)])
+    out = folder / "run"
+    cmd = [str(liggghts_binary()), "-in", str(script), "-var", "specimen", str(specimen / "dense.data"),
+           "-var", "out", str(out), "-var", "matfile", str(material_include()), "-log", "none", "-echo", "none"]
+    for k, v in variables.items():
+        cmd += ["-var", k, str(v)]
+    proc = subprocess.run(cmd, cwd=folder, env=mpi_env(), capture_output=True, text=True, errors="replace",
+                          timeout=1200)
+    assert proc.returncode == 0 and "ERROR" not in proc.stdout, proc.stdout[-2000:]
+    return [b for b in liggghts_sinter.read_log(out / "log.lammps") if "rho_rel" in b][-1].iloc[-1]
+
+
+# The tests' reduced cycle (tests/test_cycle.py, tests/test_reduced_specimen.py): 1100 degC for 5 min,
+# default heating/cooling 20 degC/min, 30 MPa, on the 495-particle specimen (scale 0.1, seed 4), in.cycle's
+# default path (the adaptive time scale, A70: ~187 000 steps). One periodic restart, written in the
+# hold (stage 3: steps ~140 700-153 900 on 1 rank, measured), not at a stage end, on a multiple of the
+# stages' 10 000-step chunks (where the uninterrupted run also asks for its next output steps).
+REDUCED_PROCESS = {"Ts": 1100, "ts": 5, "p": 30}
+REDUCED_RESTART_EVERY = 150000
+REDUCED_RESUME_STEP = 150000

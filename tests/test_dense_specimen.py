@@ -5,7 +5,6 @@ and what it is for: the loading of the cycle (stage 1, 30 MPa with friction) rea
 the loose start (phi 0.60: 0.689 on the full specimen) cannot."""
 import json
 import re
-import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -15,14 +14,13 @@ from scipy.spatial import cKDTree
 import liggghts_sinter
 from liggghts_sinter import specimen as sp
 from liggghts_sinter.readers import read_data_box, read_dump_last
-from harness import MATERIALS, liggghts_binary, material_include, material_table, mpi_env
+from harness import MATERIALS, after_loading, liggghts_binary, material_table
 
 pytestmark = pytest.mark.slow
 # measured (scale 0.1 seed 4, 495 particles): after loading rho_rel 0.666 from phi 0.60 (441 contacts),
 # 0.709 from the jam (0.705) one step back; half the density gain is required
 DENSER_BY = 0.02
 MORE_CONTACTS_BY = 1.3
-CYCLE = Path(__file__).resolve().parents[1] / "examples" / "hot_press" / "in.cycle"
 
 
 @pytest.fixture(scope="module")
@@ -70,24 +68,6 @@ def test_dense_specimen_is_one_step_below_its_jam_and_stress_free(dense):
     assert res["packing_fraction"] == pytest.approx(phi_jam - sp.JAM_DPHI, abs=1e-9)
     # stress free, from the overlaps alone: far below the jam pressure (1 MPa)
     assert hertz_virial_pressure(dense) < 0.01 * sp.JAM_PRESSURE
-
-
-def after_loading(specimen: Path, folder: Path):
-    """The last thermo row of stage 1 of in.cycle (the script cut after the stage's restart; the cut
-    must match)."""
-    text = CYCLE.read_text()
-    cut = "write_restart ${out}/stage_1.restart\n"
-    assert text.count(cut) == 1, "in.cycle has no single end of stage 1 to cut at"
-    folder.mkdir(parents=True)
-    script = folder / "in.stage1"
-    script.write_text(text[: text.index(cut) + len(cut)])
-    out = folder / "run"
-    cmd = [str(liggghts_binary()), "-in", str(script), "-var", "specimen", str(specimen / "dense.data"),
-           "-var", "out", str(out), "-var", "matfile", str(material_include()), "-log", "none", "-echo", "none"]
-    proc = subprocess.run(cmd, cwd=folder, env=mpi_env(), capture_output=True, text=True, errors="replace",
-                          timeout=1200)
-    assert proc.returncode == 0 and "ERROR" not in proc.stdout, proc.stdout[-2000:]
-    return [b for b in liggghts_sinter.read_log(out / "log.lammps") if "rho_rel" in b][-1].iloc[-1]
 
 
 def test_loading_the_dense_specimen_beats_the_loose_start(dense, tmp_path):

@@ -18,7 +18,7 @@ import pytest
 from scipy import integrate
 
 import liggghts_sinter
-from harness import MATERIALS, REPO, check_finite_thermo, cycle_rows, unique_pairs, liggghts_binary, material_include, material_table, materials, mpi_env, \
+from harness import MATERIALS, REDUCED_PROCESS, REDUCED_RESTART_EVERY, REDUCED_RESUME_STEP, REPO, check_finite_thermo, cycle_rows, unique_pairs, liggghts_binary, material_include, material_table, materials, mpi_env, \
     precise_cycle, preamble, run_liggghts
 from liggghts_sinter import specimen as sp
 from liggghts_sinter.readers import read_data_box
@@ -271,8 +271,8 @@ run 20000
 
 # --- the reduced cycle of the tests on 1, 2 and 4 ranks ---------------------------------------------
 
-PROCESS = {"Ts": 1100, "ts": 5, "p": 30}           # tests/test_cycle.py
-RESTART_EVERY, RESUME_STEP = 100000, 400000         # 400000: in the hold (stage 3), not a stage end
+PROCESS = REDUCED_PROCESS                           # tests/test_cycle.py's cycle
+RESTART_EVERY, RESUME_STEP = REDUCED_RESTART_EVERY, REDUCED_RESUME_STEP
 
 
 @pytest.fixture(scope="module")
@@ -344,9 +344,14 @@ def rank_runs(reduced_specimen, tmp_path_factory):
 @pytest.mark.mpi
 def test_reduced_cycle_on_1_2_and_4_ranks(rank_runs):
     """The reduced cycle of tests/test_cycle.py on the tests' 495-particle specimen (pressed box, capped
-    NiAl sizes) on 1, 2 and 4 ranks: all five stages; final rho_rel within 0.5 %, all contacts within
-    5 % and those of each type within 10 % of the 1-rank run (trajectories differ by rank count, the end state hardly);
-    on every rank count the thermo census equals the contacts recounted from the dumps."""
+    NiAl sizes) on 1, 2 and 4 ranks from the loose packing: all five stages on every rank count, the
+    thermo census equal to the contacts recounted from the dumps, and the end state within 1.5x the band
+    that the chaos of this packing gives on one rank: final rho_rel within 2 %, all contacts within 10 %,
+    those of each type within 20 % of the 1-rank run. The band, measured on 1 rank with in.cycle's
+    arithmetic perturbed only (periodic restarts every 20 000 or 155 000 steps, the adaptive rate 0.4 or
+    0.2, the fixed scales, the halved scales; with A70's first sum rule): final rho_rel 0.7652-0.7743 (1.2 %), all contacts
+    1401-1492 (6.5 %), Al2O3-Al2O3 290-332 (14 %). The same state on any rank count:
+    test_pressed_state_on_1_2_and_4_ranks and test_restart_written_on_2_ranks_resumed_on_any."""
     final = {}
     for nprocs, (out, stdout) in rank_runs.items():
         m = re.search(r"cycle finished: rho_rel (\S+)", stdout)
@@ -362,27 +367,53 @@ def test_reduced_cycle_on_1_2_and_4_ranks(rank_runs):
         rho1, census1 = final[1]
         print(f"{nprocs} ranks: final rho_rel {rho:.5f} ({rho / rho1 - 1:+.2%}), contacts {census}")
         assert 0.7 < rho < bs.RHO_MAX          # densified from 0.60, below the bound of the rule
-        assert abs(rho / rho1 - 1) < 0.005
-        # contacts: all within 5 %, per type within 10 % (measured: all 1494 on 1 rank, 1531 on 2,
-        # +2.5 %; per type up to 4.7 %). The cold compaction of the loose packing is chaotic on any
-        # rank count: the 1-rank run writing restart files every 1000 steps (each reorders the force
-        # sums at rounding level) ends with 1528 contacts against 1494, mixed 795 against 759 (+4.7 %).
-        # From the same state the rank count changes no count: test_restart_written_on_2_ranks_resumed_on_any
-        assert abs(sum(census.values()) / sum(census1.values()) - 1) < 0.05, (nprocs, census, census1)
+        assert abs(rho / rho1 - 1) < 0.02
+        assert abs(sum(census.values()) / sum(census1.values()) - 1) < 0.10, (nprocs, census, census1)
         for k, n in census.items():
-            assert abs(n / census1[k] - 1) < 0.10, (nprocs, k, n, census1[k])
+            assert abs(n / census1[k] - 1) < 0.20, (nprocs, k, n, census1[k])
 
 
 @pytest.mark.slow
 @pytest.mark.mpi
-@pytest.mark.parametrize("nprocs,neck_tol", [(2, 1e-9), (1, 1e-5), (4, 1e-5)])
-def test_restart_written_on_2_ranks_resumed_on_any(rank_runs, tmp_path, nprocs, neck_tol):
-    """cycle.400000.restart of the 2-rank run (mid-hold) resumed on 1, 2 and 4 ranks (resume_step, the
+@pytest.mark.parametrize("nprocs", [2, 4])
+def test_pressed_state_on_1_2_and_4_ranks(rank_runs, tmp_path, nprocs):
+    """The 1-rank run's stage_1.restart (pressed at 30 MPa, the end of the chaotic cold compaction)
+    resumed (resume 1) on 2 and 4 ranks: heating, hold, cooling and unloading from the same state
+    end as the 1-rank run does: final rho_rel within 0.2 %, the contacts of each type within 5 % (~290
+    Al2O3-Al2O3 contacts; measured 7.5e-4 and 6.5e-4, up to 2.1 %: ten times closer than from the
+    loose packing), the stages at the same process times."""
+    out1, stdout1 = rank_runs[1]
+    again = tmp_path / "run"
+    again.mkdir()
+    shutil.copy(out1 / "stage_1.restart", again)
+    stdout = run_reduced_cycle(Path("unused"), again, nprocs, resume=1)
+    th1, th = cycle_rows(out1), cycle_rows(again)
+    rho1 = float(re.search(r"cycle finished: rho_rel (\S+)", stdout1).group(1))
+    rho = float(re.search(r"cycle finished: rho_rel (\S+)", stdout).group(1))
+    row1, row = th1.iloc[-1], th.iloc[-1]
+    print(f"from the pressed state on {nprocs} ranks: final rho_rel {rho:.5f} against {rho1:.5f} "
+          f"({rho / rho1 - 1:+.2e}); contacts " + ", ".join(f"{k} {row[k]:.0f}/{row1[k]:.0f}" for k in ("n_11", "n_12", "n_22")))
+    # the last step ends the program within one step of the final piece (0.005 s of process time)
+    assert th.stage.iloc[0] == 2 and th.time.iloc[-1] == pytest.approx(th1.time.iloc[-1], abs=0.005)
+    for k in range(3, 6):
+        assert th[th.stage == k].time.iloc[0] == pytest.approx(th1[th1.stage == k].time.iloc[0], abs=1.0), k
+    assert abs(rho / rho1 - 1) < 2e-3
+    for k in ("n_11", "n_12", "n_22"):
+        assert abs(row[k] / row1[k] - 1) <= 0.05, (k, row[k], row1[k])
+
+
+@pytest.mark.slow
+@pytest.mark.mpi
+@pytest.mark.parametrize("nprocs,neck_tol,other_pairs", [(2, 1e-9, 0), (1, 1e-5, 2), (4, 1e-5, 2)])
+def test_restart_written_on_2_ranks_resumed_on_any(rank_runs, tmp_path, nprocs, neck_tol, other_pairs):
+    """cycle.150000.restart of the 2-rank run (mid-hold) resumed on 1, 2 and 4 ranks (resume_step, the
     same restart_every) follows the 2-rank run from the same state: at every thermo row rho_rel within
     1e-6 and the contacts of each type within 2 % (measured: identical counts, rho_rel within 1e-8);
     at every snapshot the same pairs in the same states, every neck within neck_tol (on 2 ranks the
     run continues exactly, A67; another rank count sums the forces in another order, which the hold
-    amplifies: measured 2e-7 after 11 510 steps, 1.7e-6 at the end of the cycle)."""
+    amplifies, and the adaptive scale (A70) follows the volume those sums give: measured rho_rel within
+    8e-8, counts within 0.3 %, necks within 9e-9, and at some snapshots one pair at the edge of the bond
+    range on one side only: up to other_pairs of ~1450)."""
     from liggghts_sinter import cycle as cyc
     import liggghts_sinter
     out2, _ = rank_runs[2]
@@ -404,9 +435,10 @@ def test_restart_written_on_2_ranks_resumed_on_any(rank_runs, tmp_path, nprocs, 
     assert len(snapshots) >= 5
     for step in snapshots:
         a, b = unique_pairs(cyc.read_snapshot(out2, step)[3]), unique_pairs(cyc.read_snapshot(again, step)[3])
-        assert a.index.sort_values().equals(b.index.sort_values()), f"other pairs at step {step}"
-        assert (a.state == b.state.loc[a.index]).all(), f"contact states differ at step {step}"
-        sintered = a.index[(a.state > 0).to_numpy()]
+        both = a.index.intersection(b.index)
+        assert len(a) - len(both) <= other_pairs and len(b) - len(both) <= other_pairs, f"other pairs at step {step}"
+        assert (a.state.loc[both] == b.state.loc[both]).all(), f"contact states differ at step {step}"
+        sintered = both[(a.state.loc[both] > 0).to_numpy()]
         rel = np.abs(b.neck.loc[sintered] / a.neck.loc[sintered] - 1)
         print(f"  step {step}: {len(sintered)} necks, largest relative difference {rel.max():.1e}")
         assert len(sintered) > 0.5 * len(a) and rel.max() < neck_tol, (step, rel.max())

@@ -370,7 +370,8 @@ def test_adaptive_time_scale_follows_the_strain_rate_and_keeps_the_stages(tmp_pa
     their built scale (10000 cold, 1000 hot), rising by at most 1.1 every 125 steps; the hold at
     1100 degC (no strain) rises until its end meets the chunk's; the room-temperature holds keep 1000. Every stage still
     ends on its programmed process time, and the process time advances by scale x dt each step. A
-    run resumed from a restart written mid-chunk takes the same steps (A70)."""
+    run resumed from a restart written mid-chunk takes the same steps, exactly (A67, A70); resumed
+    with other scales, it goes on from the saved process time at the new ones, with a warning."""
     dt = 1e-5
     aim = ADAPT_RATE / (3 * max(ALPHA.values()) * 20 / 60)
     script = common() + f"fix temp all sinter/temperature {ADAPT}\n" + ADAPT_OUT
@@ -416,15 +417,22 @@ def test_adaptive_time_scale_follows_the_strain_rate_and_keeps_the_stages(tmp_pa
     tc = pd.concat(cont.thermo).drop_duplicates("Step").set_index("Step")
     assert tc.index[0] == 25000 and tc.index[-1] == last[-1]
     ref = th.loc[tc.index]
-    # to rounding: the clock is re-based at each run's start (t_base + n dt), as without adapt
-    np.testing.assert_allclose(tc["temp[11]"], ref["temp[11]"], rtol=1e-10)
-    np.testing.assert_allclose(tc["temp[6]"], ref["temp[6]"], rtol=1e-12)
+    # exactly: the clock keeps the base of the run that wrote the restart (t_base + n dt)
+    np.testing.assert_array_equal(tc["temp[11]"], ref["temp[11]"])
+    np.testing.assert_array_equal(tc["temp[6]"], ref["temp[6]"])
     assert (tc["temp[7]"] == ref["temp[7]"]).all()
-    # the same file continued without adapt: the built scales would map its simulated time to
-    # another process time; one warning says so
-    plain = run_liggghts(resume.replace(f" adapt {ADAPT_RATE} {ADAPT_MAX:g}", "").replace(RUN_TO_END, "run 10\n"),
-                         tmp_path)
-    assert any("time map was adaptive" in line for line in plain.stdout.splitlines() if line.startswith("WARNING"))
+    # the same file continued without adapt, or with another hot scale: one warning, and the run goes
+    # on from the saved process time at the new fix's scales (the hot heating at its built 1000, or
+    # at the new floor 30000 above the aim)
+    for new_fix, scale in [(ADAPT.replace(f" adapt {ADAPT_RATE} {ADAPT_MAX:g}", ""), 1000.0),
+                           (ADAPT.replace(" hot 1000 ", " hot 30000 "), 30000.0)]:
+        other = run_liggghts(resume.replace(ADAPT, new_fix).replace(RUN_TO_END, "run 10\n"), tmp_path)
+        assert any("time scales differ from those of the run that wrote the restart file" in line
+                   for line in other.stdout.splitlines() if line.startswith("WARNING")), new_fix
+        to = other.thermo[0].set_index("Step")
+        assert to.loc[25000, "temp[6]"] == pytest.approx(th.loc[25000, "temp[6]"], rel=1e-12)
+        assert to.loc[25010, "temp[6]"] - to.loc[25000, "temp[6]"] == pytest.approx(10 * scale * dt, rel=1e-6)
+        assert to.loc[25010, "temp[11]"] == scale
 
 
 def test_no_time_scale_keeps_simulated_time(tmp_path):
@@ -544,11 +552,15 @@ ERRORS = [
     case("hot-without-T_on", "UNFIX start 293.15 hold 10 time_scale 10 hot 100",
          ["cold/hot needs the activation temperatures", "sinterActivationTemperature"]),
     case("adapt-too-few", "start 1673.15 hold 10 time_scale 10 adapt 0.2",
-         ["syntax is 'time_scale S [cold Sc] [hot Sh] adapt RATE SMAX'"]),
+         ["syntax is 'time_scale S [cold Sc] [hot Sh] adapt RATE SMAX [cold_max SMAXc]'"]),
     case("adapt-negative", "start 1673.15 hold 10 time_scale 10 adapt -1 100", ["target strain rate must be > 0", "got -1"]),
     case("adapt-not-a-number", "start 1673.15 hold 10 time_scale 10 adapt fast 100", ["adapt RATE expects a number", "'fast'"]),
     case("adapt-ceiling-below-hot", "start 1673.15 hold 10 time_scale 10 hot 100 adapt 0.2 50",
          ["largest scale SMAX must be >= the cold and hot scales (100)", "got 50"]),
+    case("adapt-cold-max-below-smax", "start 1673.15 hold 10 time_scale 10 adapt 0.2 100 cold_max 50",
+         ["largest scale of the cold pieces (cold_max) must be >= SMAX (100)", "got 50"]),
+    case("adapt-cold-max-missing", "start 1673.15 hold 10 time_scale 10 adapt 0.2 100 cold_max",
+         ["cold_max needs a value"]),
     case("adapt-without-T_on", "UNFIX start 293.15 hold 10 time_scale 10 adapt 0.2 100",
          ["needs the activation temperatures", "sinterActivationTemperature"]),
     case("mass-scale-0", "start 293.15 hold 10 mass_scale 0 density 1 1 1", ["mass_scale must be > 0"]),

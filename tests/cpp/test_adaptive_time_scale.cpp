@@ -24,32 +24,43 @@ void controller()
   AdaptiveTimeScale a;
   a.rate_target = 0.2;
   a.ceiling = 20000.0;
+  a.ceiling_cold = 50000.0;
   a.growth = 1.1;
   CHECK(check_adaptive_time_scale(a, 1000.0).empty());
   CHECK(!check_adaptive_time_scale(a, 30000.0).empty());          // ceiling below the floor
+  AdaptiveTimeScale low_cold = a;
+  low_cold.ceiling_cold = 10000.0;                                 // the cold ceiling below the hot one
+  CHECK(check_adaptive_time_scale(low_cold, 1000.0).find("cold_max") != std::string::npos);
   AdaptiveTimeScale bad = a;
   bad.rate_target = 0.0;
   CHECK(check_adaptive_time_scale(bad, 1000.0).find("target strain rate") != std::string::npos);
 
-  // the rate: |ln(0.99) - ln(1)| / 50 s + 3 * 1.5e-5 * 0.5 K/s
+  // the rate: the larger of |ln(0.99) - ln(1)| / 50 s = 2.01e-4 and 3 * 1.5e-5 * 0.5 K/s = 2.25e-5
   const double r = specimen_strain_rate(std::log(0.99), 0.0, 50.0, 1.5e-5, -0.5);
-  CHECK(check::close(r, -std::log(0.99) / 50.0 + 2.25e-5, 1e-14, 0.0));
+  CHECK(check::close(r, -std::log(0.99) / 50.0, 1e-14, 0.0));
+  // a box that follows the thermal strain (1e-5 1/s) under a thermal rate of 2.25e-5: the thermal one
+  CHECK(check::close(specimen_strain_rate(5e-4, 0.0, 50.0, 1.5e-5, 0.5), 2.25e-5, 1e-14, 0.0));
   CHECK(specimen_strain_rate(0.0, 0.0, 0.0, 0.0, 0.0) == 0.0);
 
   // a rate of 1e-4: wanted 2000 -> from 1000 it rises by 1.1 per decision, never past 2000
-  CHECK(check::close(next_time_scale(a, 1000.0, 1e-4, 1000.0, 1e30), 1100.0, 1e-14, 0.0));
-  CHECK(check::close(next_time_scale(a, 1900.0, 1e-4, 1000.0, 1e30), 2000.0, 1e-14, 0.0));
+  CHECK(check::close(next_time_scale(a, true, 1000.0, 1e-4, 1000.0, 1e30), 1100.0, 1e-14, 0.0));
+  CHECK(check::close(next_time_scale(a, true, 1900.0, 1e-4, 1000.0, 1e30), 2000.0, 1e-14, 0.0));
   // falls at once, not below the floor
-  CHECK(check::close(next_time_scale(a, 5000.0, 1e-4, 1000.0, 1e30), 2000.0, 1e-14, 0.0));
-  CHECK(check::close(next_time_scale(a, 5000.0, 1.0, 1000.0, 1e30), 1000.0, 1e-14, 0.0));
+  CHECK(check::close(next_time_scale(a, true, 5000.0, 1e-4, 1000.0, 1e30), 2000.0, 1e-14, 0.0));
+  CHECK(check::close(next_time_scale(a, true, 5000.0, 1.0, 1000.0, 1e30), 1000.0, 1e-14, 0.0));
   // no motion: toward the ceiling; the cap (the run's end) stops a rise but never forces a fall
-  CHECK(check::close(next_time_scale(a, 19000.0, 0.0, 1000.0, 1e30), 20000.0, 1e-14, 0.0));
-  CHECK(check::close(next_time_scale(a, 1000.0, 1e-5, 1000.0, 1050.0), 1050.0, 1e-14, 0.0));
-  CHECK(check::close(next_time_scale(a, 1500.0, 1e-5, 1000.0, 900.0), 1500.0, 1e-14, 0.0));
+  CHECK(check::close(next_time_scale(a, true, 19000.0, 0.0, 1000.0, 1e30), 20000.0, 1e-14, 0.0));
+  // a cold piece: its own ceiling (the thermal strain only, A13): 0.2 / 5e-6 = 40000 wanted, reached
+  CHECK(check::close(next_time_scale(a, false, 19000.0, 0.0, 1000.0, 1e30), 20900.0, 1e-14, 0.0));
+  CHECK(check::close(next_time_scale(a, false, 39000.0, 5e-6, 1000.0, 1e30), 40000.0, 1e-12, 0.0));
+  CHECK(check::close(next_time_scale(a, false, 49000.0, 0.0, 1000.0, 1e30), 50000.0, 1e-14, 0.0));
+  CHECK(check::close(next_time_scale(a, true, 39000.0, 5e-6, 1000.0, 1e30), 20000.0, 1e-14, 0.0));
+  CHECK(check::close(next_time_scale(a, true, 1000.0, 1e-5, 1000.0, 1050.0), 1050.0, 1e-14, 0.0));
+  CHECK(check::close(next_time_scale(a, true, 1500.0, 1e-5, 1000.0, 900.0), 1500.0, 1e-14, 0.0));
   // a lagging servo: down by 1.1 per decision whatever the rate asks, not below the floor
-  CHECK(check::close(next_time_scale(a, 1500.0, 1e-5, 1000.0, 1e30, false), 1500.0 / 1.1, 1e-14, 0.0));
-  CHECK(check::close(next_time_scale(a, 1050.0, 0.0, 1000.0, 1e30, false), 1000.0, 1e-14, 0.0));
-  CHECK(check::close(next_time_scale(a, 5000.0, 1e-4, 1000.0, 1e30, false), 2000.0, 1e-14, 0.0));
+  CHECK(check::close(next_time_scale(a, true, 1500.0, 1e-5, 1000.0, 1e30, false), 1500.0 / 1.1, 1e-14, 0.0));
+  CHECK(check::close(next_time_scale(a, true, 1050.0, 0.0, 1000.0, 1e30, false), 1000.0, 1e-14, 0.0));
+  CHECK(check::close(next_time_scale(a, true, 5000.0, 1e-4, 1000.0, 1e30, false), 2000.0, 1e-14, 0.0));
 }
 
 void rescale_a_hot_piece()
@@ -63,6 +74,8 @@ void rescale_a_hot_piece()
   // the room-temperature hold keeps its scale; the cold and hot pieces may change theirs
   CHECK(!c.adaptive(5.0) && c.adaptive(12.0) && c.adaptive(20.0) && c.adaptive(45.0) && !c.adaptive(60.0));
   CHECK(c.built_scale(12.0) == 100.0 && c.built_scale(20.0) == 20.0 && c.largest_adaptive_scale() == 100.0);
+  // the cold ramp below T_on is no hot piece; the ramp above it and the hold at 1300 K are
+  CHECK(!c.hot(12.0) && c.hot(20.0) && c.hot(45.0));
   // at tau 20 (process 600 + 5 * 20 = 700 s) the heating's hot rest (1100 - 700 = 400 s) goes at 40
   CHECK(check::close(c.process_time(20.0), 700.0, 1e-14, 0.0));
   CHECK(check::close(c.piece_end_process_time(20.0), 1100.0, 1e-14, 0.0));
@@ -88,6 +101,29 @@ void rescale_a_hot_piece()
   d.pieces_from(&v[0]);
   for (double tau = 0.0; tau < 55.0; tau += 0.7) CHECK(d.process_time(tau) == c.process_time(tau) || tau < 25.0);
   CHECK(d.stage_end(2) == c.stage_end(2) && d.end_time() == c.end_time());
+
+  // a restart of this map (process time 900 s at tau 30, hot scale 10 there) read by a fix built
+  // with other scales: the adapted map keeps the built scales of an adapting fix, not of a fixed one
+  ProcessClock built;
+  built.build(p, 10.0, 100.0, 800.0, 20.0);
+  CHECK(built.has_scales_of(d, true) == false);                 // 10 < the hot floor 20
+  CHECK(built.has_scales_of(built, false) && built.has_scales_of(built, true));
+  ProcessClock lower;
+  lower.build(p, 10.0, 100.0, 800.0, 5.0);                       // hot 5: 10 and 40 are above its floor
+  CHECK(lower.has_scales_of(c, true) && !lower.has_scales_of(c, false));
+  // other scales (base 20, cold 200, hot 40): tau 25 is process 900 s in the written map (the hot piece
+  // from 25 at 10); then the hot rest (1100 - 900 = 200 s) at 40 (5 tau), the hold 200 s at 40 (5 tau)
+  ProcessClock other;
+  other.build(p, 20.0, 200.0, 800.0, 40.0);
+  CHECK(check::close(c.process_time(25.0), 900.0, 1e-13, 0.0));
+  other.continue_from(25.0, c.process_time(25.0));
+  CHECK(check::close(other.process_time(25.0), 900.0, 1e-13, 0.0));
+  CHECK(check::close(other.scale(25.0), 40.0, 1e-14, 0.0));
+  CHECK(check::close(other.stage_end(2), 30.0, 1e-13, 0.0));
+  CHECK(check::close(other.end_time(), 35.0, 1e-13, 0.0));
+  CHECK(other.stage(29.9) == 2 && other.stage(30.1) == 3);
+  CHECK(check::close(other.process_time(27.5), 1000.0, 1e-12, 0.0));
+  CHECK(check::close(other.process_time(32.5), 1200.0, 1e-12, 0.0));
 }
 
 }  // namespace

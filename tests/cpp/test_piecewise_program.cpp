@@ -1,5 +1,5 @@
 // piecewise_program.h: values, segments and slopes of a program against hand-written breakpoints,
-// and its errors.
+// its errors, and the program clock over runs and restarts.
 #include "check.h"
 #include "piecewise_program.h"
 
@@ -61,9 +61,41 @@ void test_breakpoints_and_errors()
 
 }  // namespace
 
+// the program clock keeps its base over the runs of a cycle and after a restart (t restored, base
+// from the constructor), and moves it where the formula would not continue: another dt, reset_timestep
+void test_clock_continues_exactly()
+{
+  const double dt = 5e-6;
+  ProgramClock c;
+  c.continue_at(0, dt);
+  for (long long step = 1; step <= 155000; ++step) {
+    c.advance(step, dt);
+    if (step % 10000 == 0) c.continue_at(step, dt);              // a run's start (in.cycle's chunks)
+  }
+  CHECK(c.t_base == 0.0 && c.step_base == 0 && c.t == 155000 * dt);
+  ProgramClock resumed;                                          // the fix made again, t from the restart
+  resumed.t = c.t;
+  resumed.continue_at(155000, dt);
+  CHECK(resumed.step_base == 0);
+  bool same = true;
+  for (long long step = 155001; step <= 213601; ++step) same = same && resumed.advance(step, dt) == c.advance(step, dt);
+  CHECK(same);
+  CHECK(resumed.t == c.t);
+  // another dt: re-based where it is, the time continuous
+  const double t = c.t;
+  c.continue_at(213601, 2 * dt);
+  CHECK(c.step_base == 213601 && c.t_base == t);
+  CHECK(check::close(c.advance(213611, 2 * dt), t + 20 * dt, 1e-15, 0.0));
+  // reset_timestep 0: the formula would jump back; re-based
+  c.continue_at(0, 2 * dt);
+  CHECK(c.step_base == 0 && c.t_base == c.t);
+  CHECK(check::close(c.advance(5, 2 * dt), t + 30 * dt, 1e-15, 0.0));
+}
+
 int main()
 {
   test_segments();
   test_breakpoints_and_errors();
+  test_clock_continues_exactly();
   return check::report("test_piecewise_program");
 }
