@@ -1,8 +1,9 @@
 """The hot-press cycle script (examples/hot_press/in.cycle) on a reduced specimen (495 particles):
 all five stages, densification during sintering only, pressure held by the punch servo,
 quasi-static, no lost particles, restart files per stage and resuming, residual stresses of a
-free-standing specimen in equilibrium, and the time-scaling check (halving time_scale and the
-adaptive scale's target rate changes the final relative density by less than 0.005). The cycle
+free-standing specimen in equilibrium, and the time-scaling check (halving the adaptive scale's
+target rate moves the final relative density, halving the loading's time_scale the one after
+loading, by less than 0.005). The cycle
 runs its default path: the adaptive time scale (A70, time_scale_adapt 0.4); one test compares
 it with the fixed scales (time_scale_adapt 0)."""
 from __future__ import annotations
