@@ -5,14 +5,16 @@
    process time), stays small against the elastic wave transit (A19). A fixed hot scale must be
    chosen for the fastest densification of the cycle (NiAl-Al2O3 at 1400 degC: 2e-4 1/s at the end
    of heating), while the rate is ~15x lower at the start of the hot heating and at the end of the
-   hold. This controller keeps the simulated strain rate near a target instead:
+   hold. This controller keeps the simulated strain rate near a target instead, in every piece of
+   the schedule but the holds below T_on after sintering (unloading: ProcessClock::adaptive):
        S* = rate_target / max(|d ln V/dt|, 3 alpha_max |dT/dt|)      (process time, 1/s)
    V the specimen volume (the periodic box, A8), the second term the thermal strain rate that
    the contacts carry even where the box does not move (where it follows them, as in the cold
    ramps under the punch, the two are one strain: the larger, not the sum); S = clamp(S*, floor, ceiling), rising by
    at most `growth` per decision, falling at once, and falling by `growth` per decision while the
-   punch servo lags its target. The cold pieces (elastic ramps, A13) have a ceiling of their own:
-   their strain is thermal only, while in the hot pieces sintering events come S times faster.
+   punch servo lags its target (its mean error since the last decision above servo_band). The
+   cold pieces (elastic ramps, A13, and the loading's holds below T_on) have a ceiling of their
+   own: no contact sinters there, while in the hot pieces sintering events come S times faster.
    Plain C++, no LIGGGHTS types.
 ------------------------------------------------------------------------- */
 
@@ -30,7 +32,8 @@ struct AdaptiveTimeScale {
   double ceiling;       // largest scale of the hot pieces [process s per simulated s]
   double ceiling_cold;  // largest scale of the cold pieces
   double growth;        // largest factor of one rise
-  AdaptiveTimeScale() : rate_target(0.0), ceiling(0.0), ceiling_cold(0.0), growth(1.1) {}
+  double servo_band;    // the scale falls while the punch servo's mean error exceeds this [fraction of gain * P]
+  AdaptiveTimeScale() : rate_target(0.0), ceiling(0.0), ceiling_cold(0.0), growth(1.1), servo_band(0.05) {}
   double ceiling_of(bool hot) const { return hot ? ceiling : ceiling_cold; }
 };
 
@@ -46,12 +49,16 @@ inline std::string check_adaptive_time_scale(const AdaptiveTimeScale &a, double 
     return msg;
   }
   if (!(a.ceiling >= floor) || !std::isfinite(a.ceiling)) {
-    snprintf(msg, sizeof(msg), "adapt: largest scale SMAX must be >= the cold and hot scales (%g), got %g", floor, a.ceiling);
+    snprintf(msg, sizeof(msg), "adapt: largest scale SMAX must be >= the time_scale, cold and hot scales (%g), got %g", floor, a.ceiling);
     return msg;
   }
   if (!(a.ceiling_cold >= a.ceiling) || !std::isfinite(a.ceiling_cold)) {
     snprintf(msg, sizeof(msg), "adapt: largest scale of the cold pieces (cold_max) must be >= SMAX (%g), got %g", a.ceiling,
              a.ceiling_cold);
+    return msg;
+  }
+  if (!(a.servo_band > 0.0 && a.servo_band <= 1.0)) {
+    snprintf(msg, sizeof(msg), "adapt: servo_band must be in (0, 1] (mean punch error / (gain * P)), got %g", a.servo_band);
     return msg;
   }
   return "";
@@ -66,9 +73,10 @@ inline double specimen_strain_rate(double lnV_now, double lnV_then, double dt_pr
 
 // the next scale from the current one and the measured rate [1/s of process time]; floor <= result
 // <= min(ceiling of the piece, cap), cap the largest scale that keeps the stage's end after the run's end. While
-// the punch servo lags its target (servo_holds false) the scale falls by `growth` per decision:
-// the servo's integral is frozen outside its band (A66), so only a slower strain rate in
-// simulated time lets it catch up.
+// the punch servo lags its target (servo_holds false: its mean error since the last decision above
+// servo_band) the scale falls by `growth` per decision: the servo's constants are in simulated time
+// (its integral is frozen outside its band, A66), so only a slower process in simulated time lets it
+// catch up.
 inline double next_time_scale(const AdaptiveTimeScale &a, bool hot, double scale, double rate, double floor, double cap,
                               bool servo_holds = true)
 {

@@ -21,12 +21,13 @@
    pairs) and in cooling ramps, t / Sh where contacts sinter (heating above T_on, holds at or
    above T_on; default Sh = S) (SinterLaw::ProcessClock); the contact model multiplies its
    mobility by the current scale (time_scale()), so diffusion runs S times faster.
-   adapt RATE SMAX (A70, adaptive_time_scale.h): in the cold and hot pieces the scale follows the
-   specimen's strain rate, S = RATE / (|d ln V/dt| + 3 alpha_max |dT/dt|) between the piece's Sc
-   or Sh and SMAX (V the box; the room-temperature holds, where the press loads, keep S), so
+   adapt RATE SMAX [cold_max SMAXc] [servo_band B] (A70, adaptive_time_scale.h): in every piece the scale follows
+   the specimen's strain rate (but the holds below T_on after the hot pieces: the unloading keeps S),
+   S = RATE / max(|d ln V/dt|, 3 alpha_max |dT/dt|) between the piece's
+   S, Sc or Sh and SMAX where contacts sinter, SMAXc elsewhere (V the box), so
    that the strain rate in simulated time stays near RATE [1/s]; it is decided every 125 steps
-   over the last 1000; it falls while a fix sinter/press on this clock lags its pressure (outside
-   its integral band), and rises only while the run in progress ends before its stage: run the
+   over the last 1000; it falls while a fix sinter/press on this clock lags its pressure (mean
+   |p - p_target| / (gain P) since the last decision above B, default 0.05), and rises only while the run in progress ends before its stage: run the
    stages in runs of f_ID[15] steps (chunks of 10000), as in.cycle does. In restarts. RATE 0: off.
    mass_scale M density rho1 .. rhoN (A30): rmass = M rho_type 4/3 pi r_ref^3, set at every run's
    init (idempotent, so restarts and mass-scaled data files are not scaled twice).
@@ -95,9 +96,10 @@ public:
   // largest radius factor r / r_ref that any type reaches over the program (>= 1; A15)
   double largest_expansion_factor() const;
   double reference_temperature() const { return Tref_; }
-  // a fix sinter/press on this clock: whether its servo holds the target (within its integral
-  // band) after the last step; the adaptive scale rises only then (A70)
-  void servo_holds(bool holds) { servo_holds_ = holds; }
+  // a fix sinter/press on this clock: its servo's error |p - p_target| / (gain P) after each step
+  // (and at setup); the adaptive scale falls while their mean since the last decision exceeds
+  // servo_band (A70)
+  void servo_error(double e) { servo_error_sum_ += e; ++servo_error_count_; }
 
 private:
   void apply_temperature();
@@ -132,7 +134,8 @@ private:
   double t_last_;              // process time of the last temperature update [s]
   bool adapt_on_;              // time_scale ... adapt (A70)
   SinterLaw::AdaptiveTimeScale adapt_;
-  bool servo_holds_;           // reported by a fix sinter/press (true without one)
+  double servo_error_sum_;     // reported by a fix sinter/press since the last decision (none: holds)
+  int servo_error_count_;
   int n_samples_;              // volume samples in the window, oldest first
   double samples_t_[SinterLaw::ADAPT_WINDOW], samples_lnV_[SinterLaw::ADAPT_WINDOW];
   bool expand_;

@@ -180,6 +180,7 @@ public:
     pieces_.clear();
     identity_ = base == 1.0 && cold == 1.0 && hot == 1.0;   // unscaled: process time = simulated time, exactly
     double tau = 0.0;
+    bool sintered = false;   // a hot piece came before: the holds below T_on after it keep their scale
     for (int k = 1; k <= program.n_segments(); ++k) {
       const double t0 = program.segment_start_time(k), t1 = program.segment_end_time(k);
       const double x0 = program.segment_start_value(k), x1 = program.segment_end_value(k);
@@ -187,11 +188,13 @@ public:
         const double ts = t0 + (T_on - x0) / (x1 - x0) * (t1 - t0);
         add(tau, t0, ts, cold, k, true, false);
         add(tau, ts, t1, hot, k, true, true);
+        sintered = true;
       } else if (x1 < x0 || (x1 > x0 && T_on > 0.0 && x1 <= T_on)) {
         add(tau, t0, t1, cold, k, T_on > 0.0, false);
       } else {
         const bool sinters = T_on > 0.0 && (x1 > x0 || x0 >= T_on);   // a ramp above T_on, a hot hold
-        add(tau, t0, t1, sinters ? hot : base, k, sinters, sinters);
+        add(tau, t0, t1, sinters ? hot : base, k, T_on > 0.0 && (sinters || !sintered), sinters);
+        sintered = sintered || sinters;
       }
     }
     n_stages_ = program.n_segments();
@@ -217,14 +220,16 @@ public:
   }
   double end_time() const { return pieces_.empty() ? 0.0 : pieces_.back().tau1; }
 
-  // The cold and hot pieces (not the room-temperature holds at `base`, where the press loads and
-  // unloads) may change their scale as they go (A70): the rest of the piece from tau runs at
-  // `scale`, the later pieces move with its end. The past of the piece is not kept (the clock
+  // Every piece of a map with T_on (the cold ramps, the hot pieces, the holds below T_on at `base`
+  // before the first hot piece, where the press loads) may change its scale as it goes (A70); the
+  // holds below T_on after a hot piece (unloading and ejection, where the die's lateral servo, with
+  // no integral, must bring the stresses to zero and the residual stresses are read) keep theirs.
+  // The rest of the piece from tau runs at `scale`, the later pieces move with its end. The past of the piece is not kept (the clock
   // only moves forward), so the pieces stay as many as the schedule's.
   bool adaptive(double tau) const { return tau < end_time() && piece(tau).adaptive; }
   // the scale the piece of tau was built with (the least an adaptive scale takes)
   double built_scale(double tau) const { return piece(tau).built; }
-  // a hot piece (contacts sinter: heating above T_on, a hold at or above it), not a cold ramp
+  // a hot piece (contacts sinter: heating above T_on, a hold at or above it), not a cold ramp or hold
   bool hot(double tau) const { return piece(tau).hot; }
   // the largest built scale of the adaptive pieces (0: none)
   double largest_adaptive_scale() const

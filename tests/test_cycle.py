@@ -2,8 +2,8 @@
 all five stages, densification during sintering only, pressure held by the punch servo,
 quasi-static, no lost particles, restart files per stage and resuming, residual stresses of a
 free-standing specimen in equilibrium, and the time-scaling check (halving the adaptive scale's
-target rate moves the final relative density, halving the loading's time_scale the one after
-loading, by less than 0.005). The cycle
+target rate moves the final relative density, the adaptive loading against half the fixed scale
+the one after loading, by less than 0.005). The cycle
 runs its default path: the adaptive time scale (A70, time_scale_adapt 0.4); one test compares
 it with the fixed scales (time_scale_adapt 0)."""
 from __future__ import annotations
@@ -151,7 +151,7 @@ def test_resume_from_stage_restart(cycle, tmp_path):
 
 
 def test_resume_mid_sintering_from_a_periodic_restart(cycle, tmp_path):
-    """restart_every writes cycle.STEP.restart during the run; cycle.150000.restart (in the hold,
+    """restart_every writes cycle.STEP.restart during the run; cycle.120000.restart (in the hold,
     not a stage end) resumed in a new process with resume_step (and the same restart_every) completes
     the hold, cools, unloads, and continues the uninterrupted run exactly (A67): the same program
     (stage ends, process time), rho_rel within 1e-6 at every thermo row to the end, the same contact
@@ -196,8 +196,8 @@ ADAPT_RATE = 0.4     # in.cycle's time_scale_adapt: strain rate in simulated tim
 def test_tightening_the_adaptive_rate(cycle, specimen, tmp_path):
     """Scaling check of the adaptive pieces (A19, A70): the target strain rate 0.4 -> 0.2 (the
     adaptive tolerance tightened 2x; heating, hold and cooling in about 1.5x the steps, measured)
-    moves the final rho_rel by less than 0.005. The room-temperature holds keep their fixed scale
-    (next test)."""
+    moves the final rho_rel by less than 0.005 (the room-temperature holds adapt too; the loading
+    alone against the fixed scale: next test)."""
     out, _ = cycle
     half = tmp_path / "half"
     run_cycle(specimen / "dense.data", half, time_scale_adapt=ADAPT_RATE / 2)
@@ -209,28 +209,31 @@ def test_tightening_the_adaptive_rate(cycle, specimen, tmp_path):
     assert abs(a - b) < 0.005
 
 
-def test_halving_the_time_scale_of_the_loading(cycle, specimen, tmp_path):
-    """Scaling check of the fixed room-temperature pieces (A19, A65): stage 1 (the pressure ramp and
-    the settling hold) at time_scale 500 instead of 1000, twice the steps, ends at the same punch
-    pressure and within 0.005 of the cycle's rho_rel after loading. (Halving both at once moves the
-    final rho_rel of this loose 495-particle packing by more, 0.0076 measured: it starts the hot
-    stages from another packing, and the reduced specimen is chaotic at that level, README.)"""
+def test_adaptive_loading_against_half_the_fixed_scale(cycle, specimen, tmp_path):
+    """Scaling check of the loading (A19, A70): stage 1 (the pressure ramp and the settling hold) on
+    the adaptive path ends within 0.005 of the rho_rel after loading of the fixed time_scale 500 (half
+    the former default, 144 000 steps; measured on the fixed path: 1000 against 500, 0.0019), in
+    fewer steps than the fixed 1000's 72 000, and at the punch pressure within 3 % (the fixed path:
+    1 %; measured 2.3 %: the settling hold runs at up to ~30 000, shorter than the servo's integral
+    time in simulated time, so the PI's overshoot after the ramp is not yet gone, A70). (The whole cycle from
+    another loading moves the final rho_rel of this loose 495-particle packing by more: it starts the
+    hot stages from another packing, and the reduced specimen is chaotic at that level, README.)"""
     out, _ = cycle
     ref = thermo(out)
     ref = ref[ref.stage == 1].iloc[-1]
-    half = after_loading(specimen, tmp_path / "half", time_scale=500)
-    print(f"after loading: steps {ref.Step:.0f} -> {half.Step:.0f}; rho_rel {ref.rho_rel:.5f}, halved "
+    half = after_loading(specimen, tmp_path / "half", time_scale=500, time_scale_adapt=0)
+    print(f"after loading: steps adaptive {ref.Step:.0f}, fixed 500 {half.Step:.0f}; rho_rel {ref.rho_rel:.5f}, "
           f"{half.rho_rel:.5f}; p_zz {ref.p_zz / 1e6:.3f}, {half.p_zz / 1e6:.3f} MPa")
-    assert half.Step == pytest.approx(2 * ref.Step, abs=2)
-    assert half.p_zz == pytest.approx(P, rel=0.01) and ref.p_zz == pytest.approx(P, rel=0.01)
+    assert half.Step == pytest.approx(144001, abs=2) and ref.Step < 0.8 * 72001
+    assert half.p_zz == pytest.approx(P, rel=0.01) and ref.p_zz == pytest.approx(P, rel=0.03)
     assert abs(half.rho_rel - ref.rho_rel) < 0.005
 
 
 def test_adaptive_against_the_fixed_time_scales(cycle, tmp_path):
-    """A70: the default cycle's adaptive scale (the cold and hot pieces as fast as the specimen's
-    strain rate allows) against the fixed scales (time_scale_adapt 0), both from the cycle's pressed
-    state (its stage_1.restart: stage 1 runs at the same fixed scale on both paths, and the cold
-    compaction of the loose packing is chaotic at the 0.01 level, README): the same process (each
+    """A70: the default cycle's adaptive scale (every piece as fast as the specimen's strain rate
+    allows) against the fixed scales (time_scale_adapt 0), both from the cycle's pressed state (its
+    stage_1.restart: the loading is checked on its own in the test before, and the cold compaction
+    of the loose packing is chaotic at the 0.01 level, README): the same process (each
     stage ends at the same process time), far fewer steps, the final rho_rel within 0.01 of the fixed
     path's. Measured 0.0073: on this loose packing, densifying by rearrangement from 0.67 to 0.76 in
     a 5-min hold, RATE 0.4 lags the fixed scale 1000 from 950 degC on (RATE 0.2: 0.0047); on the full
@@ -245,10 +248,13 @@ def test_adaptive_against_the_fixed_time_scales(cycle, tmp_path):
     print(f"steps from the pressed state (step {ref.index[0]}): fixed {ref.index[-1] - ref.index[0]}, adapt {ADAPT_RATE} "
           f"{th.index[-1] - th.index[0]}; final rho_rel {ref.rho_rel.iloc[-1]:.5f} {th.rho_rel.iloc[-1]:.5f}")
     assert th.index[-1] - th.index[0] < 0.5 * (ref.index[-1] - ref.index[0])
-    # the stages end at the same process times: the row of stage k's last step (the next stage's
-    # first row, printed again at its run's setup) within a second (steps of <= 0.125 s)
+    # the stages end at the same process times: the last row before stage k (its last step, printed
+    # again at the setup of stage k's run) within a second (steps of <= 0.5 s: the loading's at
+    # 100 000; the fixed path completes stage 1 in a few steps of its own scale first)
     for k in range(2, 6):
-        end_ref, end = ref[ref.stage == k].time.iloc[0], th[th.stage == k].time.iloc[0]
+        before_ref = ref.time[ref.stage < k]        # none for k = 2 when the restart's step was stage 1's last
+        end_ref = before_ref.iloc[-1] if len(before_ref) else ref.time.iloc[0]
+        end = th[th.stage < k].time.iloc[-1]
         assert end == pytest.approx(end_ref, abs=1.0), (k, end, end_ref)
     assert th.time.iloc[-1] == pytest.approx(ref.time.iloc[-1], abs=1.0)
     # the fixed path is quasi-static too (its own thermo rows), its punch within 1 % on average and

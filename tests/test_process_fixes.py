@@ -160,6 +160,34 @@ run 16000
     assert unwinding.sum() > 10 and frozen.sum() > 10, (unwinding.sum(), frozen.sum())
 
 
+def test_adaptive_scale_falls_while_the_press_lags(tmp_path, dense_specimen):
+    """A70: fix sinter/press on the clock of an adaptive fix sinter/temperature. At every decision
+    (every 125 steps, once the window of 8 volume samples is full at step 1000) the scale falls by
+    1.1 when the servo's mean error |p_target - p| / (gain P) over the 125 steps since the last
+    decision (the run's setup included) exceeds servo_band, and rises by 1.1 otherwise (a target
+    strain rate too large to bind, no cap within the run); recomputed step by step from the outputs.
+    The pressure ramp in process time gets faster in simulated time as the scale rises, until the
+    servo lags beyond the band: both happen."""
+    dt, gain, P, band = 5e-11, 0.1, 30e6, 0.3
+    temp = f"fix temp all sinter/temperature start 293.15 hold 1 time_scale 2 adapt 1e12 1e9 servo_band {band}\n"
+    press = f"fix press all sinter/press clock temp start 0 ramp {P:g} time 1e-5 hold 1 rate_max 3e4 gain {gain}\n"
+    script = (patch(specimen_setup(dense_specimen), "fix temp all sinter/temperature start 293.15 hold 1\n", temp)
+              + press + PRESENT_BOX + f"timestep {dt}\nthermo_style custom step f_press[1] f_press[2] f_temp[11]\n"
+              "thermo_modify format float %.17g\nthermo 1\nrun 6000\n")
+    th = run_liggghts(script, tmp_path, timeout=300).thermo[-1].set_index("Step")
+    e = ((th["press[1]"] - th["press[2]"]) / (gain * P)).abs().to_numpy()
+    S = th["temp[11]"].to_numpy()
+    decisions = np.arange(1000, 6001, 125)
+    mean = np.array([e[n - 125:n].mean() for n in decisions])
+    expected = np.where(mean > band, np.maximum(S[decisions - 1] / 1.1, 2.0), S[decisions - 1] * 1.1)
+    np.testing.assert_allclose(S[decisions], expected, rtol=1e-12)
+    between = np.setdiff1d(np.arange(1, 6001), decisions)
+    np.testing.assert_array_equal(S[between], S[between - 1])
+    assert (S[:1000] == 2.0).all()
+    print(f"decisions: {np.sum(mean > band)} falls, {np.sum(mean <= band)} rises; scale up to {S.max():.3g}")
+    assert np.sum(mean > band) >= 3 and np.sum(mean <= band) >= 3
+
+
 @pytest.mark.parametrize("line,words", [
     ("fix press all sinter/press start 0 ramp -5e6 time 1e-6 rate_max 1e3", ["sinter/press", "pressure must be >= 0 Pa"]),
     ("fix press all sinter/press start 0 ramp 30e6 time 1e-6", ["sinter/press", "rate_max"]),

@@ -368,7 +368,9 @@ def test_adaptive_time_scale_follows_the_strain_rate_and_keeps_the_stages(tmp_pa
     """One particle in a fixed box: the only strain rate is the thermal one, 3 alpha |dT/dt| =
     alpha/s at 20 K/min (alpha the largest coefficient). By hand: the ramps aim at RATE / that from
     their built scale (10000 cold, 1000 hot), rising by at most 1.1 every 125 steps; the hold at
-    1100 degC (no strain) rises until its end meets the chunk's; the room-temperature holds keep 1000. Every stage still
+    1100 degC (no strain) rises until its end meets the chunk's; the room-temperature holds keep 1000 (the first is
+    shorter than a chunk, test_adaptive_time_scale_in_a_room_temperature_hold; the last, after the hot pieces, does not
+    adapt). Every stage still
     ends on its programmed process time, and the process time advances by scale x dt each step. A
     run resumed from a restart written mid-chunk takes the same steps, exactly (A67, A70); resumed
     with other scales, it goes on from the saved process time at the new ones, with a warning."""
@@ -393,6 +395,8 @@ def test_adaptive_time_scale_follows_the_strain_rate_and_keeps_the_stages(tmp_pa
     assert T[last[2]] == pytest.approx(1100.0, abs=1e-9)
     assert (th["temp[17]"] == PROCESS_BREAKS[-1]).all()
     # the scales by hand
+    # the room-temperature holds keep their scale (the first: 6000 steps, one run shorter than a chunk; the last
+    # follows the hot pieces)
     assert (S[stage == 1] == 1000).all() and (S[stage == 5].iloc[2:] == 1000).all()   # from its 2nd step on
     cold = (stage == 2) & (T < T_ON - 273.15 - 1)
     hot_ramp = (stage == 2) & (T > T_ON - 273.15 + 1)
@@ -433,6 +437,35 @@ def test_adaptive_time_scale_follows_the_strain_rate_and_keeps_the_stages(tmp_pa
         assert to.loc[25000, "temp[6]"] == pytest.approx(th.loc[25000, "temp[6]"], rel=1e-12)
         assert to.loc[25010, "temp[6]"] - to.loc[25000, "temp[6]"] == pytest.approx(10 * scale * dt, rel=1e-6)
         assert to.loc[25010, "temp[11]"] == scale
+
+
+def test_adaptive_time_scale_in_a_room_temperature_hold(tmp_path):
+    """The holds below T_on before the hot pieces (where in.cycle's press loads) adapt too, with the
+    ceiling of the cold pieces (those after them, the unloading, keep their scale: the last hold of
+    test_adaptive_time_scale_follows_the_strain_rate_and_keeps_the_stages). One particle in a fixed box, no strain: by hand, a 300 s hold at S = 1000 is
+    30 000 steps of 1e-5 s, so its first run is a chunk of 10 000; the scale stays 1000 until the
+    window is full (8 samples, the decision at step 1000), then rises by 1.1 per decision (125 steps) until the
+    hold's end meets the chunk's: its last step is 10 001 (one after the chunk's), and the stage ends
+    on its programmed 300 s."""
+    dt = 1e-5
+    program = f"units process start 20 hold 5 ramp 30 rate 20 time_scale 1000 adapt {ADAPT_RATE} 2000 cold_max 1e6 " + EXPANSION
+    run = run_liggghts(common() + f"fix temp all sinter/temperature {program}\n" + ADAPT_OUT
+                       + RUN_TO_END.replace("<= 5", "<= 2"), tmp_path)
+    th = pd.concat(run.thermo).drop_duplicates("Step").set_index("Step")
+    t, stage, S = th["temp[6]"], th["temp[7]"], th["temp[11]"]
+    s1 = S[stage == 1]
+    assert (s1[s1.index < 1000] == 1000).all()
+    decisions = s1.index[(s1.index >= 1000) & ((s1.index - 1000) % 125 == 0)]
+    early = decisions[1000 * 1.1 ** (1 + (decisions - 1000) / 125) < 3000]          # before the cap binds
+    assert len(early) == 11                                      # 1000 x 1.1^11 = 2853
+    np.testing.assert_allclose(s1[early], 1000 * 1.1 ** (1 + (early - 1000) / 125), rtol=1e-12)
+    assert s1.max() > 3000                                       # above the hot ceiling (2000): the cold one
+    # then the cap: the rest of the hold at one scale, (300 s - t) / ((10 001 - step) dt)
+    steady = s1.index[s1.index > 3000]
+    np.testing.assert_allclose(s1[steady], s1[steady].iloc[0], rtol=1e-9)
+    last = int(s1.index[-1])
+    assert last == 10001, last
+    assert 0.5 * S[last] * dt <= 300.0 - t[last] <= 1.5 * S[last] * dt * (1 + 1e-9)
 
 
 def test_no_time_scale_keeps_simulated_time(tmp_path):
@@ -552,15 +585,21 @@ ERRORS = [
     case("hot-without-T_on", "UNFIX start 293.15 hold 10 time_scale 10 hot 100",
          ["cold/hot needs the activation temperatures", "sinterActivationTemperature"]),
     case("adapt-too-few", "start 1673.15 hold 10 time_scale 10 adapt 0.2",
-         ["syntax is 'time_scale S [cold Sc] [hot Sh] adapt RATE SMAX [cold_max SMAXc]'"]),
+         ["syntax is 'time_scale S [cold Sc] [hot Sh] adapt RATE SMAX [cold_max SMAXc] [servo_band B]'"]),
     case("adapt-negative", "start 1673.15 hold 10 time_scale 10 adapt -1 100", ["target strain rate must be > 0", "got -1"]),
     case("adapt-not-a-number", "start 1673.15 hold 10 time_scale 10 adapt fast 100", ["adapt RATE expects a number", "'fast'"]),
     case("adapt-ceiling-below-hot", "start 1673.15 hold 10 time_scale 10 hot 100 adapt 0.2 50",
-         ["largest scale SMAX must be >= the cold and hot scales (100)", "got 50"]),
+         ["largest scale SMAX must be >= the time_scale, cold and hot scales (100)", "got 50"]),
     case("adapt-cold-max-below-smax", "start 1673.15 hold 10 time_scale 10 adapt 0.2 100 cold_max 50",
          ["largest scale of the cold pieces (cold_max) must be >= SMAX (100)", "got 50"]),
     case("adapt-cold-max-missing", "start 1673.15 hold 10 time_scale 10 adapt 0.2 100 cold_max",
          ["cold_max needs a value"]),
+    case("adapt-servo-band-0", "start 1673.15 hold 10 time_scale 10 adapt 0.2 100 cold_max 200 servo_band 0",
+         ["servo_band must be in (0, 1]", "got 0"]),
+    case("adapt-servo-band-above-1", "start 1673.15 hold 10 time_scale 10 adapt 0.2 100 servo_band 1.5",
+         ["servo_band must be in (0, 1]", "got 1.5"]),
+    case("adapt-servo-band-missing", "start 1673.15 hold 10 time_scale 10 adapt 0.2 100 servo_band",
+         ["servo_band needs a value"]),
     case("adapt-without-T_on", "UNFIX start 293.15 hold 10 time_scale 10 adapt 0.2 100",
          ["needs the activation temperatures", "sinterActivationTemperature"]),
     case("mass-scale-0", "start 293.15 hold 10 mass_scale 0 density 1 1 1", ["mass_scale must be > 0"]),

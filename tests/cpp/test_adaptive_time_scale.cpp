@@ -34,6 +34,12 @@ void controller()
   AdaptiveTimeScale bad = a;
   bad.rate_target = 0.0;
   CHECK(check_adaptive_time_scale(bad, 1000.0).find("target strain rate") != std::string::npos);
+  AdaptiveTimeScale band = a;
+  CHECK(band.servo_band == 0.05);                                  // the default: the servo's integral band
+  band.servo_band = 0.0;
+  CHECK(check_adaptive_time_scale(band, 1000.0).find("servo_band") != std::string::npos);
+  band.servo_band = 1.0;
+  CHECK(check_adaptive_time_scale(band, 1000.0).empty());
 
   // the rate: the larger of |ln(0.99) - ln(1)| / 50 s = 2.01e-4 and 3 * 1.5e-5 * 0.5 K/s = 2.25e-5
   const double r = specimen_strain_rate(std::log(0.99), 0.0, 50.0, 1.5e-5, -0.5);
@@ -71,8 +77,21 @@ void rescale_a_hot_piece()
   // pieces: hold 100 s / 10 = 10 | cold 500 s / 100 = 5 | hot 500 s / 20 = 25 | hot hold 200 s / 20 = 10
   CHECK(check::close(c.stage_end(2), 40.0, 1e-14, 0.0));
   CHECK(check::close(c.end_time(), 50.0, 1e-14, 0.0));
-  // the room-temperature hold keeps its scale; the cold and hot pieces may change theirs
-  CHECK(!c.adaptive(5.0) && c.adaptive(12.0) && c.adaptive(20.0) && c.adaptive(45.0) && !c.adaptive(60.0));
+  // every piece may change its scale (the room-temperature hold before the hot pieces too), none after the end
+  CHECK(c.adaptive(5.0) && c.adaptive(12.0) && c.adaptive(20.0) && c.adaptive(45.0) && !c.adaptive(60.0));
+  CHECK(c.built_scale(5.0) == 10.0 && !c.hot(5.0));
+  // a hold below T_on after the hot pieces (the unloading) keeps its scale; a cooling ramp adapts
+  PiecewiseLinearProgram q("temperature", "K", true, 5000.0);
+  q.start(300.0);
+  q.hold(100.0);
+  q.ramp_rate(1300.0, 1.0);
+  q.ramp_rate(300.0, 1.0);
+  q.hold(100.0);
+  ProcessClock u;
+  u.build(q, 10.0, 100.0, 800.0, 20.0);
+  // pieces: hold 100 / 10 = 10 | cold 500 / 100 = 5 | hot 500 / 20 = 25 | cooling 1000 / 100 = 10 | hold 100 / 10 = 10
+  CHECK(u.adaptive(5.0) && u.adaptive(12.0) && u.adaptive(20.0) && u.adaptive(45.0) && !u.adaptive(55.0));
+  CHECK(!u.hot(45.0) && !u.hot(55.0) && u.built_scale(55.0) == 10.0);
   CHECK(c.built_scale(12.0) == 100.0 && c.built_scale(20.0) == 20.0 && c.largest_adaptive_scale() == 100.0);
   // the cold ramp below T_on is no hot piece; the ramp above it and the hold at 1300 K are
   CHECK(!c.hot(12.0) && c.hot(20.0) && c.hot(45.0));
