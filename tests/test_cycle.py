@@ -248,13 +248,13 @@ def test_adaptive_against_the_fixed_time_scales(cycle, tmp_path):
     print(f"steps from the pressed state (step {ref.index[0]}): fixed {ref.index[-1] - ref.index[0]}, adapt {ADAPT_RATE} "
           f"{th.index[-1] - th.index[0]}; final rho_rel {ref.rho_rel.iloc[-1]:.5f} {th.rho_rel.iloc[-1]:.5f}")
     assert th.index[-1] - th.index[0] < 0.5 * (ref.index[-1] - ref.index[0])
-    # the stages end at the same process times: the last row before stage k (its last step, printed
-    # again at the setup of stage k's run) within a second (steps of <= 0.5 s: the loading's at
-    # 100 000; the fixed path completes stage 1 in a few steps of its own scale first)
-    for k in range(2, 6):
-        before_ref = ref.time[ref.stage < k]        # none for k = 2 when the restart's step was stage 1's last
-        end_ref = before_ref.iloc[-1] if len(before_ref) else ref.time.iloc[0]
-        end = th[th.stage < k].time.iloc[-1]
+    # the stages end at the same process times: the row of stage k's last step (the next stage's
+    # first row, printed again at its run's setup) within a second (steps of <= 0.125 s); both start
+    # from the same pressed state (the fixed path first completes stage 1 in a few steps of its own
+    # scale: the adaptive loading's last step was up to 0.5 s)
+    assert ref.time.iloc[0] == th.time.iloc[0]
+    for k in range(3, 6):
+        end_ref, end = ref[ref.stage == k].time.iloc[0], th[th.stage == k].time.iloc[0]
         assert end == pytest.approx(end_ref, abs=1.0), (k, end, end_ref)
     assert th.time.iloc[-1] == pytest.approx(ref.time.iloc[-1], abs=1.0)
     # the fixed path is quasi-static too (its own thermo rows), its punch within 1 % on average and
