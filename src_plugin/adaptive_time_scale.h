@@ -12,7 +12,7 @@
    the contacts carry even where the box does not move (where it follows them, as in the cold
    ramps under the punch, the two are one strain: the larger, not the sum); S = clamp(S*, floor, ceiling), rising by
    at most `growth` per decision, falling at once, and falling by `growth` per decision while the
-   punch servo lags its target (its mean error since the last decision above servo_band). The
+   punch servo lags its target (its error after the last step above servo_band). The
    cold pieces (elastic ramps, A13, and the loading's holds below T_on) have a ceiling of their
    own: no contact sinters there, while in the hot pieces sintering events come S times faster.
    Plain C++, no LIGGGHTS types.
@@ -32,7 +32,7 @@ struct AdaptiveTimeScale {
   double ceiling;       // largest scale of the hot pieces [process s per simulated s]
   double ceiling_cold;  // largest scale of the cold pieces
   double growth;        // largest factor of one rise
-  double servo_band;    // the scale falls while the punch servo's mean error exceeds this [fraction of gain * P]
+  double servo_band;    // the scale falls while the punch servo's error exceeds this [fraction of gain * P]
   AdaptiveTimeScale() : rate_target(0.0), ceiling(0.0), ceiling_cold(0.0), growth(1.1), servo_band(0.05) {}
   double ceiling_of(bool hot) const { return hot ? ceiling : ceiling_cold; }
 };
@@ -58,7 +58,7 @@ inline std::string check_adaptive_time_scale(const AdaptiveTimeScale &a, double 
     return msg;
   }
   if (!(a.servo_band > 0.0 && a.servo_band <= 1.0)) {
-    snprintf(msg, sizeof(msg), "adapt: servo_band must be in (0, 1] (mean punch error / (gain * P)), got %g", a.servo_band);
+    snprintf(msg, sizeof(msg), "adapt: servo_band must be in (0, 1] (punch error / (gain * P)), got %g", a.servo_band);
     return msg;
   }
   return "";
@@ -73,7 +73,7 @@ inline double specimen_strain_rate(double lnV_now, double lnV_then, double dt_pr
 
 // the next scale from the current one and the measured rate [1/s of process time]; floor <= result
 // <= min(ceiling of the piece, cap), cap the largest scale that keeps the stage's end after the run's end. While
-// the punch servo lags its target (servo_holds false: its mean error since the last decision above
+// the punch servo lags its target (servo_holds false: its error after the last step above
 // servo_band) the scale falls by `growth` per decision: the servo's constants are in simulated time
 // (its integral is frozen outside its band, A66), so only a slower process in simulated time lets it
 // catch up.

@@ -291,7 +291,7 @@ void FixSinterPress::setup(int)
   pressure_->addstep(update->ntimestep + 1);
 }
 
-// the clock's adaptive time scale falls while the servo's mean error exceeds its servo_band (A70)
+// the clock's adaptive time scale falls while the servo's error exceeds its servo_band (A70)
 void FixSinterPress::report_to_clock()
 {
   if (clock_fix_) clock_fix_->servo_error(std::fabs((p_target_ - p_measured_) / (gain_ * pscale_)));

@@ -31,7 +31,7 @@ const char *FIXNAME = "fix sinter/temperature";
 
 FixSinterTemperature::FixSinterTemperature(LAMMPS *lmp, int narg, char **arg) :
   Fix(lmp, narg, arg), program_("temperature", "K", true, SinterLaw::MAX_TEMPERATURE_K), stage_(1), mass_scale_(0.0), T_(0.0), Tref_(293.15),
-  lag_time_(0.0), grain_on_(false), G_(0.0), t_last_(0.0), adapt_on_(false), servo_error_sum_(0.0), servo_error_count_(0), n_samples_(0),
+  lag_time_(0.0), grain_on_(false), G_(0.0), t_last_(0.0), adapt_on_(false), servo_error_(0.0), n_samples_(0),
   expand_(false), fix_rref_(NULL), rref_name_(NULL)
 {
   scalar_flag = 1;
@@ -61,7 +61,7 @@ FixSinterTemperature::FixSinterTemperature(LAMMPS *lmp, int narg, char **arg) :
         if (iarg + 2 >= narg)
           error->all(FLERR, "fix sinter/temperature: syntax is 'time_scale S [cold Sc] [hot Sh] adapt RATE SMAX [cold_max SMAXc] [servo_band B]' "
                             "(target strain rate [1/s of simulated time], largest scale of the hot pieces, of the cold ones, "
-                            "mean punch error / (gain P) above which the scale falls)");
+                            "punch error / (gain P) above which the scale falls)");
         adapt_.rate_target = LIGGGHTS_SINTER::parse_number(error, FIXNAME, arg[iarg + 1], "time_scale adapt RATE");
         adapt_.ceiling = LIGGGHTS_SINTER::parse_number(error, FIXNAME, arg[iarg + 2], "time_scale adapt SMAX");
         adapt_.ceiling_cold = adapt_.ceiling;
@@ -73,7 +73,7 @@ FixSinterTemperature::FixSinterTemperature(LAMMPS *lmp, int narg, char **arg) :
           iarg += 2;
         }
         if (iarg < narg && strcmp(arg[iarg], "servo_band") == 0) {
-          if (iarg + 1 >= narg) error->all(FLERR, "fix sinter/temperature: time_scale adapt ... servo_band needs a value (mean punch error / (gain * P))");
+          if (iarg + 1 >= narg) error->all(FLERR, "fix sinter/temperature: time_scale adapt ... servo_band needs a value (punch error / (gain * P))");
           adapt_.servo_band = LIGGGHTS_SINTER::parse_number(error, FIXNAME, arg[iarg + 1], "time_scale adapt servo_band");
           iarg += 2;
         }
@@ -278,10 +278,6 @@ void FixSinterTemperature::apply_temperature()
 void FixSinterTemperature::setup(int)
 {
   stage_ = stage_of_step(update->ntimestep + 1);   // the stage this run begins
-  // the servo's errors since the last decision begin again with its setup report (fix sinter/press is
-  // defined after this fix), so a run resumed from a restart file sees what the uninterrupted one saw
-  servo_error_sum_ = 0.0;
-  servo_error_count_ = 0;
   apply_temperature();
 }
 
@@ -307,10 +303,6 @@ void FixSinterTemperature::adapt_time_scale()
   samples_t_[n_samples_] = t;
   samples_lnV_[n_samples_] = lnV;
   ++n_samples_;
-  // the servo's mean error over the steps since the last decision (and the run's setup)
-  const bool servo_holds = servo_error_count_ == 0 || servo_error_sum_ / servo_error_count_ <= adapt_.servo_band;
-  servo_error_sum_ = 0.0;
-  servo_error_count_ = 0;
   if (n_samples_ < SinterLaw::ADAPT_WINDOW || !map_.adaptive(clock_.t)) return;
   double alpha_max = 0.0;
   for (size_t k = 1; k < alpha_.size(); ++k) alpha_max = std::max(alpha_max, alpha_[k]);
@@ -321,6 +313,7 @@ void FixSinterTemperature::adapt_time_scale()
   // within the run at its start does not end within it (the next run's setup schedules the outputs
   // of the stage's end, e.g. in.cycle's stage-end snapshot)
   const double cap = (map_.piece_end_process_time(clock_.t) - t) / ((steps_to_run_end + 2.0) * update->dt);
+  const bool servo_holds = servo_error_ <= adapt_.servo_band;   // the error after the last step
   const double next = SinterLaw::next_time_scale(adapt_, map_.hot(clock_.t), scale, rate, map_.built_scale(clock_.t), cap, servo_holds);
   if (next != scale) map_.rescale(clock_.t, next);
 }

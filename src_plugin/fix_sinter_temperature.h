@@ -26,8 +26,8 @@
    S = RATE / max(|d ln V/dt|, 3 alpha_max |dT/dt|) between the piece's
    S, Sc or Sh and SMAX where contacts sinter, SMAXc elsewhere (V the box), so
    that the strain rate in simulated time stays near RATE [1/s]; it is decided every 125 steps
-   over the last 1000; it falls while a fix sinter/press on this clock lags its pressure (mean
-   |p - p_target| / (gain P) since the last decision above B, default 0.05), and rises only while the run in progress ends before its stage: run the
+   over the last 1000; it falls while a fix sinter/press on this clock lags its pressure
+   (|p - p_target| / (gain P) after the last step above B, default 0.05), and rises only while the run in progress ends before its stage: run the
    stages in runs of f_ID[15] steps (chunks of 10000), as in.cycle does. In restarts. RATE 0: off.
    mass_scale M density rho1 .. rhoN (A30): rmass = M rho_type 4/3 pi r_ref^3, set at every run's
    init (idempotent, so restarts and mass-scaled data files are not scaled twice).
@@ -96,10 +96,9 @@ public:
   // largest radius factor r / r_ref that any type reaches over the program (>= 1; A15)
   double largest_expansion_factor() const;
   double reference_temperature() const { return Tref_; }
-  // a fix sinter/press on this clock: its servo's error |p - p_target| / (gain P) after each step
-  // (and at setup); the adaptive scale falls while their mean since the last decision exceeds
-  // servo_band (A70)
-  void servo_error(double e) { servo_error_sum_ += e; ++servo_error_count_; }
+  // a fix sinter/press on this clock: its servo's error |p - p_target| / (gain P) after the last
+  // step (and at setup); the adaptive scale falls while it exceeds servo_band (A70)
+  void servo_error(double e) { servo_error_ = e; }
 
 private:
   void apply_temperature();
@@ -134,8 +133,7 @@ private:
   double t_last_;              // process time of the last temperature update [s]
   bool adapt_on_;              // time_scale ... adapt (A70)
   SinterLaw::AdaptiveTimeScale adapt_;
-  double servo_error_sum_;     // reported by a fix sinter/press since the last decision (none: holds)
-  int servo_error_count_;
+  double servo_error_;         // reported by a fix sinter/press (0 without one)
   int n_samples_;              // volume samples in the window, oldest first
   double samples_t_[SinterLaw::ADAPT_WINDOW], samples_lnV_[SinterLaw::ADAPT_WINDOW];
   bool expand_;

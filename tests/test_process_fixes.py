@@ -163,8 +163,8 @@ run 16000
 def test_adaptive_scale_falls_while_the_press_lags(tmp_path, dense_specimen):
     """A70: fix sinter/press on the clock of an adaptive fix sinter/temperature. At every decision
     (every 125 steps, once the window of 8 volume samples is full at step 1000) the scale falls by
-    1.1 when the servo's mean error |p_target - p| / (gain P) over the 125 steps since the last
-    decision (the run's setup included) exceeds servo_band, and rises by 1.1 otherwise (a target
+    1.1 when the servo's error |p_target - p| / (gain P) after the step before exceeds servo_band,
+    and rises by 1.1 otherwise (a target
     strain rate too large to bind, no cap within the run); recomputed step by step from the outputs.
     The pressure ramp in process time gets faster in simulated time as the scale rises, until the
     servo lags beyond the band: both happen."""
@@ -178,14 +178,14 @@ def test_adaptive_scale_falls_while_the_press_lags(tmp_path, dense_specimen):
     e = ((th["press[1]"] - th["press[2]"]) / (gain * P)).abs().to_numpy()
     S = th["temp[11]"].to_numpy()
     decisions = np.arange(1000, 6001, 125)
-    mean = np.array([e[n - 125:n].mean() for n in decisions])
-    expected = np.where(mean > band, np.maximum(S[decisions - 1] / 1.1, 2.0), S[decisions - 1] * 1.1)
+    last = e[decisions - 1]                 # the error the press reported after the step before
+    expected = np.where(last > band, np.maximum(S[decisions - 1] / 1.1, 2.0), S[decisions - 1] * 1.1)
     np.testing.assert_allclose(S[decisions], expected, rtol=1e-12)
     between = np.setdiff1d(np.arange(1, 6001), decisions)
     np.testing.assert_array_equal(S[between], S[between - 1])
     assert (S[:1000] == 2.0).all()
-    print(f"decisions: {np.sum(mean > band)} falls, {np.sum(mean <= band)} rises; scale up to {S.max():.3g}")
-    assert np.sum(mean > band) >= 3 and np.sum(mean <= band) >= 3
+    print(f"decisions: {np.sum(last > band)} falls, {np.sum(last <= band)} rises; scale up to {S.max():.3g}")
+    assert np.sum(last > band) >= 3 and np.sum(last <= band) >= 3
 
 
 @pytest.mark.parametrize("line,words", [
