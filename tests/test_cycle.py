@@ -214,7 +214,7 @@ def test_adaptive_loading_against_half_the_fixed_scale(cycle, specimen, tmp_path
     the adaptive path ends within 0.005 of the rho_rel after loading of the fixed time_scale 500 (half
     the former default, 144 000 steps; measured on the fixed path: 1000 against 500, 0.0019), in
     fewer steps than the fixed 1000's 72 000, and at the punch pressure within 3 % (the fixed path:
-    1 %; measured 2.3 %: the settling hold runs at up to ~30 000, shorter than the servo's integral
+    1 %; measured 1.4 %: the settling hold runs at up to ~30 000, shorter than the servo's integral
     time in simulated time, so the PI's overshoot after the ramp is not yet gone, A70). (The whole cycle from
     another loading moves the final rho_rel of this loose 495-particle packing by more: it starts the
     hot stages from another packing, and the reduced specimen is chaotic at that level, README.)"""
