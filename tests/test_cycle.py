@@ -104,8 +104,9 @@ def test_cycle_stages_densification_pressure(cycle, specimen):
     # punch pressure held: after the ramp (5 min) of stage 1, through heating, hold and cooling; the
     # switch-on of sintering at T_act softens all NiAl contacts at once: a short transient there.
     # The adaptive scale (A70) runs the punch up to the edge of its integral band (5 %: the scale
-    # falls only outside it): measured max 7.7 % at the start of cooling, 5.5 % in the cold heating,
-    # 5.2 % where the hold begins, mean 2.1 % (the fixed scales: test_adaptive_against_the_fixed_time_scales)
+    # falls only outside it): measured max 6.5 %, mean 2.2 %, hold 1.9 %, after the loading's ramp 1.4 %
+    # (before the loading adapted: 7.7 % at the start of cooling, mean 2.1 %; the fixed scales:
+    # test_adaptive_against_the_fixed_time_scales)
     err = (th.p_zz / P - 1).abs()
     after_ramp = (th.stage == 1) & (th.time > 5 * 60)
     held = th.stage.isin([2, 3, 4])
