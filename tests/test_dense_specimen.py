@@ -71,11 +71,13 @@ def test_dense_specimen_is_one_step_below_its_jam_and_stress_free(dense):
 
 
 def test_loading_the_dense_specimen_beats_the_loose_start(dense, tmp_path):
-    """The same sizes and seed from phi 0.60 (the default) and from the jam, loaded to 30 MPa."""
+    """The same sizes and seed from phi 0.60 (the default) and from the jam, loaded to 30 MPa at the
+    fixed time scale 1000 (time_scale_adapt 0: this compares the packings; the adaptive loading's
+    overshoot of the punch at the end of stage 1, up to +4.3 % on a dense specimen, is A70's)."""
     loose = tmp_path / "loose"
     assert sp.generate(loose, MATERIALS / "nial_al2o3.toml", scale=0.1, seed=4, mass_scale=1e10,
                        liggghts=liggghts_binary())["ok"]
-    a, b = after_loading(loose, tmp_path / "a"), after_loading(dense, tmp_path / "b")
+    a, b = after_loading(loose, tmp_path / "a", time_scale_adapt=0), after_loading(dense, tmp_path / "b", time_scale_adapt=0)
     assert a["p_zz"] == pytest.approx(30e6, rel=0.02) and b["p_zz"] == pytest.approx(30e6, rel=0.02)
     # denser, and more contacts per particle: the start the paper's sintering begins from
     assert b["rho_rel"] > a["rho_rel"] + DENSER_BY
