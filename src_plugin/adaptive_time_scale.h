@@ -27,13 +27,16 @@
 
 namespace SinterLaw {
 
+// fix sinter/press integrates its error only within this band of gain * P (A66); the default servo_band
+const double PUNCH_INTEGRAL_BAND = 0.05;
+
 struct AdaptiveTimeScale {
   double rate_target;   // strain rate in simulated time [1/s]
   double ceiling;       // largest scale of the hot pieces [process s per simulated s]
   double ceiling_cold;  // largest scale of the cold pieces
   double growth;        // largest factor of one rise
   double servo_band;    // the scale falls while the punch servo's error exceeds this [fraction of gain * P]
-  AdaptiveTimeScale() : rate_target(0.0), ceiling(0.0), ceiling_cold(0.0), growth(1.1), servo_band(0.05) {}
+  AdaptiveTimeScale() : rate_target(0.0), ceiling(0.0), ceiling_cold(0.0), growth(1.1), servo_band(PUNCH_INTEGRAL_BAND) {}
   double ceiling_of(bool hot) const { return hot ? ceiling : ceiling_cold; }
 };
 

@@ -32,7 +32,7 @@ using namespace FixConst;
 namespace {
 const char *FIXNAME = "fix sinter/press";
 inline double clamp(double v) { return v < -1.0 ? -1.0 : (v > 1.0 ? 1.0 : v); }
-const double INTEGRAL_BAND = 0.05;   // integral action only within 5 % of gain * P of the target
+const double INTEGRAL_BAND = SinterLaw::PUNCH_INTEGRAL_BAND;   // integral action only within 5 % of gain * P of the target
 }
 
 FixSinterPress::FixSinterPress(LAMMPS *lmp, int narg, char **arg) :

@@ -188,14 +188,13 @@ public:
         const double ts = t0 + (T_on - x0) / (x1 - x0) * (t1 - t0);
         add(tau, t0, ts, cold, k, true, false);
         add(tau, ts, t1, hot, k, true, true);
-        sintered = true;
       } else if (x1 < x0 || (x1 > x0 && T_on > 0.0 && x1 <= T_on)) {
         add(tau, t0, t1, cold, k, T_on > 0.0, false);
       } else {
         const bool sinters = T_on > 0.0 && (x1 > x0 || x0 >= T_on);   // a ramp above T_on, a hot hold
         add(tau, t0, t1, sinters ? hot : base, k, T_on > 0.0 && (sinters || !sintered), sinters);
-        sintered = sintered || sinters;
       }
+      sintered = sintered || pieces_.back().hot;
     }
     n_stages_ = program.n_segments();
   }
