@@ -366,15 +366,17 @@ def test_rho_lens_from_exact_lens_volumes(cycle):
 # --- a run killed with SIGKILL, resumed from its last periodic restart ----------------------------
 
 def test_sigkill_then_resume_from_the_last_restart(specimen, tmp_path):
-    """A short cycle (700 degC for 1 min: 125 464 steps) writing cycle.STEP.restart every 20 000 steps,
-    killed with SIGKILL in the heating stage (72 000-90 764): the dumps written before the kill stay readable (a frame
-    cut short at the end is skipped with a warning), and resume_step from the newest restart that
-    reads (the newest one may be cut short by the kill) completes the cycle."""
+    """A short cycle (700 degC for 1 min: 96 145 steps, measured 2026-12-20) writing cycle.STEP.restart
+    every 10 000 steps, killed with SIGKILL as soon as cycle.50000.restart exists, in the heating stage
+    (40 001-60 529; the adaptive loading (A70) ends on 40 001): the dumps written before the kill stay
+    readable (a frame cut short at the end is skipped with a warning), and resume_step from the newest
+    restart that reads (the newest one may be cut short by the kill) completes the cycle. The whole
+    cycle runs in ~12 s on 1 rank, so the kill follows the restart without a pause."""
     import os
     import signal
     import time
     import warnings
-    short = {**PROCESS, "Ts": 700, "ts": 1, "restart_every": 20000}
+    short = {**PROCESS, "Ts": 700, "ts": 1, "restart_every": 10000}
     out = tmp_path / "run"
     out.mkdir()
     cmd = [str(liggghts_binary()), "-in", str(precise_cycle(tmp_path)), "-var", "specimen", str(specimen / "dense.data"),
@@ -384,11 +386,10 @@ def test_sigkill_then_resume_from_the_last_restart(specimen, tmp_path):
     proc = subprocess.Popen(cmd, cwd=tmp_path, env=mpi_env(), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         deadline = time.time() + 900
-        while not (out / "cycle.80000.restart").exists():        # in the heating (stage 2 from 72 000)
+        while not (out / "cycle.50000.restart").exists():        # in the heating (stage 2 from 40 001)
             assert proc.poll() is None, "the cycle ended before it could be killed"
-            assert time.time() < deadline, "no cycle.80000.restart after 900 s"
-            time.sleep(0.2)
-        time.sleep(2.0)
+            assert time.time() < deadline, "no cycle.50000.restart after 900 s"
+            time.sleep(0.02)
     finally:
         os.kill(proc.pid, signal.SIGKILL)
         proc.wait()
@@ -400,12 +401,13 @@ def test_sigkill_then_resume_from_the_last_restart(specimen, tmp_path):
         frames = liggghts_sinter.read_dump_frames(out / "particles.dump")
         contacts = liggghts_sinter.read_dump_local_frames(out / "contacts.dump")
         logs = liggghts_sinter.read_log(out / "log.lammps")
-    # dumps every 1/40 of the process time (22 800 steps in the loading) and at the stage ends
+    # dumps every 1/40 of the process time and at the stage ends (measured: 0, 21 117, 40 001, 41 512 ...)
     assert len(frames) >= 5 and all(len(f) == n0 for f in frames.values())
-    assert len(contacts) >= 5 and max(frames) >= 71999
-    assert logs[-1].Step.iloc[-1] >= 70000       # the log's last rows may be lost in its buffer
+    assert len(contacts) >= 5 and max(frames) >= 40001
+    assert logs[-1].Step.iloc[-1] >= 40000       # the log's last rows may be lost in its buffer
     restarts = sorted(int(p.name.split(".")[1]) for p in out.glob("cycle.*.restart"))
-    assert restarts[-1] >= 80000 and restarts[:4] == [20000, 40000, 60000, 80000]
+    assert restarts[-1] < 96145, "the kill came after the end of the cycle"
+    assert restarts[:5] == [10000, 20000, 30000, 40000, 50000]
     for step in reversed(restarts):
         proc = subprocess.run(cmd + ["-var", "resume_step", str(step)], cwd=tmp_path, env=mpi_env(),
                               capture_output=True, text=True, errors="replace", timeout=1200)
