@@ -419,6 +419,20 @@ def test_sigkill_then_resume_from_the_last_restart(specimen, tmp_path):
     assert th.stage.iloc[-1] == 5 and th.time.iloc[-1] == pytest.approx((6 + 680 / 20 + 1 + 680 / 20 + 1) * 60, rel=1e-3)
     assert (out / "stage_5.restart").stat().st_size > 0
     print(f"killed after step {logs[-1].Step.iloc[-1]}, resumed from {step}; final rho_rel {th.rho_rel.iloc[-1]:.4f}")
+    # the kill loses nothing but the steps after the restart: the same cycle run without a kill ends
+    # on the same step in the same state (measured: identical to the last digit on 1 rank). The same
+    # restart_every matters: write_restart re-sorts the atoms, and the round-off of the new summation
+    # order grows in the frictional loading (restart_every 20 000 ends 0.0009 apart, a chaotic
+    # packing's spread, not a lost state)
+    whole = tmp_path / "whole"
+    whole.mkdir()
+    uncut = [str(whole) if c == str(out) else c for c in cmd]
+    run = subprocess.run(uncut, cwd=tmp_path, env=mpi_env(), capture_output=True, text=True, errors="replace", timeout=1200)
+    assert run.returncode == 0 and "cycle finished" in run.stdout, run.stdout[-2000:]
+    ref = thermo(whole)
+    assert ref.Step.iloc[-1] == th.Step.iloc[-1]
+    for col in ("rho_rel", "p_zz", "Lz"):
+        assert th[col].iloc[-1] == pytest.approx(ref[col].iloc[-1], rel=1e-12, abs=1e-9), col
     # the whole dump after the resume: the frames up to the kill, then the resumed ones
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", liggghts_sinter.TruncatedWarning)
