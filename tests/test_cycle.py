@@ -421,8 +421,8 @@ def test_sigkill_then_resume_from_the_last_restart(specimen, tmp_path):
     print(f"killed after step {logs[-1].Step.iloc[-1]}, resumed from {step}; final rho_rel {th.rho_rel.iloc[-1]:.4f}")
     # the kill loses nothing but the steps after the restart: the same cycle run without a kill ends
     # on the same step in the same state (measured: identical to the last digit on 1 rank). The same
-    # restart_every matters: write_restart re-sorts the atoms, and the round-off of the new summation
-    # order grows in the frictional loading (restart_every 20 000 ends 0.0009 apart, a chaotic
+    # restart_every matters: a restart step forces a neighbour-list rebuild (Neighbor::decide), and the
+    # round-off of the new summation order grows in the frictional loading (restart_every 20 000 ends 0.0009 apart, a chaotic
     # packing's spread, not a lost state)
     whole = tmp_path / "whole"
     whole.mkdir()
