@@ -28,6 +28,7 @@ import os
 import platform
 import re
 import resource
+import shutil
 import statistics
 import subprocess
 import sys
@@ -264,11 +265,35 @@ def cycle_summary(run: Path) -> dict:
             "wall_seconds": float(wall.read_text()) if wall.exists() else None}
 
 
-def run_cycle(binary: Path, nprocs: int, work: Path, matfile: Path, extra: list[str]) -> Path:
+def cycle_specimen(work: Path, binary: Path, nprocs: int, given: Path | None) -> Path:
+    """The default cycle's specimen, as run-example.sh makes it: generate --scale 1 --seed 1 --dense
+    (the paper's densely packed start, A32), built once into work (or a given specimen folder)."""
+    spec = given if given else work / "specimen_dense"
+    if (spec / "dense.data").is_file():
+        return spec / "dense.data"
+    if given:
+        sys.exit(f"ERROR: --cycle-specimen {given}: no dense.data (a folder of liggghts-sinter generate)")
+    print("building the default cycle's specimen (generate --scale 1 --seed 1 --dense, ~8 min) ...", flush=True)
+    p = subprocess.run([sys.executable, "-m", "liggghts_sinter", "generate", "--out", str(spec), "--scale", "1",
+                        "--seed", "1", "--mass-scale", "1e10", "--dense", "--liggghts", str(binary), "--np", str(nprocs)],
+                       env=env(), capture_output=True, text=True)
+    if p.returncode != 0:
+        sys.exit(f"ERROR: specimen generation failed: {p.stdout[-1500:]}{p.stderr[-500:]}")
+    return spec / "dense.data"
+
+
+def run_cycle(binary: Path, nprocs: int, work: Path, matfile: Path, extra: list[str], spec: Path) -> Path:
+    """The default cycle into WORK/cycle, laid out as run-example.sh's folder (its in.cycle,
+    materials.in and specimen/ beside the outputs; bench/profile.py reads them)."""
     out = work / "cycle"
-    spec = work / "specimen" / "dense.data"
-    cmd = command(binary, nprocs) + ["-in", str(REPO / "examples" / "hot_press" / "in.cycle"), "-var", "specimen",
-                                     str(spec), "-var", "out", str(out), "-var", "matfile", str(matfile),
+    if out.exists():
+        shutil.rmtree(out)           # in.cycle appends to its log and dumps
+    out.mkdir(parents=True)
+    shutil.copy(REPO / "examples" / "hot_press" / "in.cycle", out / "in.cycle")
+    shutil.copy(matfile, out / "materials.in")
+    (out / "specimen").symlink_to(spec.parent.resolve())
+    cmd = command(binary, nprocs) + ["-in", str(out / "in.cycle"), "-var", "specimen", str(out / "specimen" / "dense.data"),
+                                     "-var", "out", str(out), "-var", "matfile", str(out / "materials.in"),
                                      "-echo", "none", "-log", "none"] + extra
     print(f"running the default cycle on {nprocs} ranks ...", flush=True)
     _, wall, _ = run_measured(cmd, work)
@@ -286,6 +311,8 @@ def main() -> None:
     ap.add_argument("--work", type=Path, default=REPO / "build" / "bench")
     ap.add_argument("--run-cycle", action="store_true", help="run the full default cycle now (goal 2)")
     ap.add_argument("--cycle-vars", default="", help="extra -var pairs for --run-cycle, e.g. '-var time_scale 2000'")
+    ap.add_argument("--cycle-specimen", type=Path, help="the specimen folder for --run-cycle (default: generated "
+                    "once into WORK/specimen_dense with --dense, as run-example.sh)")
     ap.add_argument("--cycle", type=Path, help="a finished default-cycle folder to report (goal 2)")
     ap.add_argument("--cycle-ref", type=Path, help="the same cycle on today's path (final rho_rel within 0.002)")
     ap.add_argument("--cycle-half", type=Path, help="the same cycle with the time scale halved (< 0.005)")
@@ -333,7 +360,8 @@ def main() -> None:
     # 2. the full cycle
     cyc = None
     if a.run_cycle:
-        a.cycle = run_cycle(a.bin, a.np, a.work, matfile, a.cycle_vars.split())
+        a.cycle = run_cycle(a.bin, a.np, a.work, matfile, a.cycle_vars.split(),
+                            cycle_specimen(a.work, a.bin, a.np, a.cycle_specimen))
     if a.cycle:
         cyc = cycle_summary(a.cycle)
         for key, other in (("ref", a.cycle_ref), ("half", a.cycle_half)):
