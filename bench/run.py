@@ -4,7 +4,7 @@ one invocation (every timing a median of --repeats runs, interleaved, so that ra
 noisy shared machine), printed as tables with each goal beside the measured value and written to
 bench/results/latest.json.
 
-    python3 bench/run.py [--quick] [--np 2] [--cycle RUN [--cycle-ref RUN] [--cycle-half RUN]]
+    python3 bench/run.py [--quick] [--np 2] [--cycle RUN [--cycle-ref RUN] [--cycle-half RUN] [--cycle-1rank RUN]]
                          [--run-cycle] [--main-bin /work/stable/bin/liggghts]
 
   1. law cost per particle-step on the pressed full specimen (4952 particles, Table 1), in the
@@ -14,7 +14,8 @@ bench/results/latest.json.
      (wall time, per-stage loop times, steps, final rho_rel); --cycle-ref RUN (today's path) and
      --cycle-half RUN (halved time scale or 2x tighter tolerance) give the convergence checks.
   3. MPI: 1 vs 2 ranks in the sintering state on the full and on a 2x2x1 replicated specimen
-     (19 808 particles), with the atom imbalance max/mean (goal >= 1.7x).
+     (19 808 particles), with the atom imbalance max/mean (goal >= 1.7x); with --cycle-1rank RUN
+     also the whole default cycle, its 1-rank run against --cycle's.
   4. size: 1, 4, 20 replicas of the full specimen (4952, 19 808, 99 040 particles) on np ranks:
      cost per particle-step against the smallest (goal <= 1.2x), memory per particle (peak RSS).
 The specimen (generate --scale 1 --seed 1, then bench/in.press) is built once into --work.
@@ -284,7 +285,7 @@ def cycle_specimen(work: Path, binary: Path, nprocs: int, given: Path | None) ->
 
 def run_cycle(binary: Path, nprocs: int, work: Path, matfile: Path, extra: list[str], spec: Path) -> Path:
     """The default cycle into WORK/cycle, laid out as run-example.sh's folder (its in.cycle,
-    materials.in and specimen/ beside the outputs; bench/profile.py reads them)."""
+    materials.in and specimen/ beside the outputs; bench/profile_cycle.py reads them)."""
     out = work / "cycle"
     if out.exists():
         shutil.rmtree(out)           # in.cycle appends to its log and dumps
@@ -316,6 +317,8 @@ def main() -> None:
     ap.add_argument("--cycle", type=Path, help="a finished default-cycle folder to report (goal 2)")
     ap.add_argument("--cycle-ref", type=Path, help="the same cycle on today's path (final rho_rel within 0.002)")
     ap.add_argument("--cycle-half", type=Path, help="the same cycle with the time scale halved (< 0.005)")
+    ap.add_argument("--cycle-1rank", type=Path, help="the same cycle on 1 rank (goal 3 on the full cycle: "
+                    "its loop time against --cycle's)")
     a = ap.parse_args()
     if not a.bin.exists():
         sys.exit(f"ERROR: no LIGGGHTS binary at {a.bin} (build with scripts/setup.sh, or --bin)")
@@ -376,7 +379,7 @@ def main() -> None:
                  f"<= {GOALS['cycle_wall_s']:.0f} s", verdict(wall, GOALS["cycle_wall_s"])]]
         rows += [[f"  stage {k}: {st['steps']} steps", st["seconds"], "", ""] for k, st in cyc["stages"].items()]
         rows.append(["steps", cyc["steps"], "", ""])
-        rows.append(["final rho_rel", cyc["rho_rel_final"], "", ""])
+        rows.append(["final rho_rel", f"{cyc['rho_rel_final']:.5f}", "", ""])
         rows.append(["|d rho| to the halved time scale", cyc.get("half_drho"), f"< {GOALS['halving_drho']}",
                      verdict(cyc.get("half_drho"), GOALS["halving_drho"])])
         rows.append(["|d rho| to today's path", cyc.get("ref_drho"), f"< {GOALS['ref_drho']}",
@@ -385,7 +388,23 @@ def main() -> None:
     else:
         out.append("2. Full default cycle: not measured (give --run-cycle, or --cycle RUN of a finished run)")
 
-    # 3. MPI 1 vs 2 ranks (sintering state)
+    # 3. MPI 1 vs 2 ranks: the full cycle (two finished runs), then the sintering state
+    if cyc and a.cycle_1rank:
+        one = cycle_summary(a.cycle_1rank)
+        if one["procs"] != 1 or cyc["procs"] < 2:
+            sys.exit(f"ERROR: --cycle-1rank {a.cycle_1rank} ran on {one['procs']} rank(s) and --cycle on {cyc['procs']}: "
+                     "give a 1-rank run and a run on more ranks")
+        speedup = one["loop_seconds"] / cyc["loop_seconds"]
+        cyc["one_rank"] = {**one, "speedup": speedup}
+        rows = [[f"whole cycle ({one['steps']} / {cyc['steps']} steps)", one["loop_seconds"], cyc["loop_seconds"],
+                 speedup, f">= {GOALS['mpi_speedup']}", verdict(speedup, GOALS["mpi_speedup"], at_most=False)]]
+        for k, st in cyc["stages"].items():
+            o = one["stages"].get(k)
+            if o:
+                rows.append([f"  {k}", o["seconds"], st["seconds"], o["seconds"] / st["seconds"], "", ""])
+        out.append(table(f"3. MPI, the full default cycle (loop seconds; {a.cycle_1rank} against {a.cycle}; the "
+                         "adaptive scale makes the step counts differ a little)",
+                         ["", "1 rank s", f"{cyc['procs']} ranks s", "speed-up", "goal", ""], rows))
     print("goal 3: 1 vs 2 ranks ...", flush=True)
     specimens = {"full": (1, 1, 1), "x4": (2, 2, 1)}
     cases = {}

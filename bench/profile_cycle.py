@@ -3,7 +3,7 @@
 finished cycle's stage restarts, under `perf record` (sampling, self time per function), with
 LIGGGHTS' own timing breakdown (Pair / Neigh / Comm / Output / Other) beside it.
 
-    python3 bench/profile.py --cycle RUN [--steps 10000] [--np 2] [--stages 1,3,4,5]
+    python3 bench/profile_cycle.py --cycle RUN [--steps 10000] [--np 2] [--stages 1,3,4,5]
 
 RUN is a finished default-cycle folder (run-example.sh OUT, or bench/run.py --run-cycle): its
 in.cycle, materials.in, specimen/dense.data and stage_K.restart. Stage K starts from
