@@ -3,7 +3,7 @@
 finished cycle's stage restarts, under `perf record` (sampling, self time per function), with
 LIGGGHTS' own timing breakdown (Pair / Neigh / Comm / Output / Other) beside it.
 
-    python3 bench/profile_cycle.py --cycle RUN [--steps 10000] [--np 2] [--stages 1,3,4,5]
+    python3 bench/profile_cycle.py --cycle RUN [--steps 10000] [--np 2] [--stages 1,3,4,5] [--no-perf]
 
 RUN is a finished default-cycle folder (run-example.sh OUT, or bench/run.py --run-cycle): its
 in.cycle, materials.in, specimen/dense.data and stage_K.restart. Stage K starts from
@@ -121,6 +121,7 @@ def main() -> None:
     ap.add_argument("--stages", default="1,3,4,5", help="stages to profile (1-5; default 1,3,4,5)")
     ap.add_argument("--bin", type=Path, default=REPO / "build" / "bin" / "liggghts")
     ap.add_argument("--work", type=Path, default=REPO / "build" / "bench" / "profile")
+    ap.add_argument("--no-perf", action="store_true", help="LIGGGHTS' timing breakdown only (no sampling)")
     a = ap.parse_args()
     try:
         stages = sorted({int(s) for s in a.stages.split(",")})
@@ -135,8 +136,8 @@ def main() -> None:
             sys.exit(f"ERROR: {a.cycle / f} missing (--cycle needs a finished default-cycle folder)")
     if not a.bin.is_file():
         sys.exit(f"ERROR: no liggghts binary {a.bin} (bash scripts/setup.sh)")
-    use_perf = shutil.which("perf") is not None
-    if not use_perf:
+    use_perf = shutil.which("perf") is not None and not a.no_perf
+    if not use_perf and not a.no_perf:
         print("perf not found: LIGGGHTS' timing breakdown only", flush=True)
     a.work.mkdir(parents=True, exist_ok=True)
     rows = []
