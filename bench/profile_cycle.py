@@ -47,15 +47,19 @@ GROUPS = (
 PERF_LINE = re.compile(r"^\s*([\d.]+)%\s+\S+\s+(\S+)\s+\[[.k]\]\s+(.+?)\s*$")
 
 
+STAGE_RUN = "run ${next_run}\n"      # the first run of each of in.cycle's stages
+
+
 def stage_input(cycle_text: str, stage: int, steps: int) -> str:
-    """in.cycle cut to stage K's first `steps` steps: everything up to its label, one run, the end."""
+    """in.cycle cut to stage K's first `steps` steps: everything up to the stage's first run (its
+    label and its own set-up lines), that run of `steps` steps, the end."""
     label = f"label after_stage_{stage - 1}\n"
-    if label not in cycle_text:
-        sys.exit(f"ERROR: in.cycle has no '{label.strip()}' (not in.cycle of this repository?)")
-    head = cycle_text[:cycle_text.index(label) + len(label)]
-    if stage == 5:
-        head += "fix_modify press lateral free\n"        # as in.cycle's stage 5 starts
-    return head + f"run {steps}\n"
+    start = cycle_text.find(label)
+    first_run = cycle_text.find(STAGE_RUN, start)
+    if start < 0 or first_run < 0:
+        sys.exit(f"ERROR: in.cycle has no '{label.strip()}' followed by '{STAGE_RUN.strip()}' "
+                 "(not in.cycle of this repository?)")
+    return cycle_text[:first_run] + f"run {steps}\n"
 
 
 def group_of(symbol: str) -> str:
@@ -65,16 +69,17 @@ def group_of(symbol: str) -> str:
     return "other"
 
 
+def perf_line(line: str) -> tuple[float, str] | None:
+    """(self %, "dso symbol") of one `perf report --sort comm,dso,symbol` row; None for the rest."""
+    m = PERF_LINE.match(line)
+    return (float(m.group(1)), m.group(2) + " " + re.sub(r"(\s+-)+$", "", m.group(3))) if m else None
+
+
 def perf_self(data: Path) -> list[tuple[float, str]]:
     """(self %, "dso symbol") from `perf report` of one recording, all processes together."""
     p = subprocess.run(["perf", "report", "-i", str(data), "--no-children", "--sort", "comm,dso,symbol", "--stdio",
                         "-g", "none"], capture_output=True, text=True, errors="replace")
-    out = []
-    for line in p.stdout.splitlines():
-        m = PERF_LINE.match(line)
-        if m:
-            out.append((float(m.group(1)), m.group(2) + " " + re.sub(r"(\s+-)+$", "", m.group(3))))
-    return out
+    return [row for row in map(perf_line, p.stdout.splitlines()) if row]
 
 
 def profile_stage(run: Path, stage: int, steps: int, nprocs: int, work: Path, binary: Path, use_perf: bool) -> dict:

@@ -95,12 +95,24 @@ def loops(stdout: str) -> list[dict]:
     return out
 
 
+MATERIAL_TABLE = REPO / "examples" / "materials" / "nial_al2o3.toml"
+
+
+def generate_full_specimen(spec: Path, binary: Path, nprocs: int, *extra: str) -> None:
+    """liggghts-sinter generate of the Table 1 specimen (scale 1, seed 1) into spec; extra arguments
+    pass through (the cycle's: --mass-scale 1e10 --dense)."""
+    p = subprocess.run([sys.executable, "-m", "liggghts_sinter", "generate", "--out", str(spec), "--scale", "1",
+                        "--seed", "1", "--materials", str(MATERIAL_TABLE), "--liggghts", str(binary), "--np", str(nprocs),
+                        *extra], env=env(), capture_output=True, text=True)
+    if p.returncode != 0:
+        sys.exit(f"ERROR: specimen generation failed: {p.stdout[-1500:]}{p.stderr[-500:]}")
+
+
 def prepare(work: Path, binary: Path, nprocs: int) -> tuple[Path, Path]:
     """The material include and the pressed full specimen, built once into work."""
     work.mkdir(parents=True, exist_ok=True)
     matfile = work / "materials.in"
-    table = REPO / "examples" / "materials" / "nial_al2o3.toml"
-    subprocess.run([sys.executable, "-m", "liggghts_sinter", "materials", str(table), "--out", str(matfile)],
+    subprocess.run([sys.executable, "-m", "liggghts_sinter", "materials", str(MATERIAL_TABLE), "--out", str(matfile)],
                    check=True, env=env(), capture_output=True)
     pressed = work / "pressed.data"
     if pressed.exists():
@@ -108,11 +120,7 @@ def prepare(work: Path, binary: Path, nprocs: int) -> tuple[Path, Path]:
     spec = work / "specimen"
     if not (spec / "dense.data").exists():
         print("building the full specimen (generate --scale 1 --seed 1) ...", flush=True)
-        p = subprocess.run([sys.executable, "-m", "liggghts_sinter", "generate", "--out", str(spec), "--scale", "1",
-                            "--seed", "1", "--materials", str(table), "--liggghts", str(binary), "--np", str(nprocs)],
-                           env=env(), capture_output=True, text=True)
-        if p.returncode != 0:
-            sys.exit(f"ERROR: specimen generation failed: {p.stdout[-1500:]}{p.stderr[-500:]}")
+        generate_full_specimen(spec, binary, nprocs)
     print("pressing it to 30 MPa (bench/in.press) ...", flush=True)
     run_measured(command(binary, nprocs) + ["-in", str(BENCH / "in.press"), "-var", "data", str(spec / "dense.data"),
                                             "-var", "matfile", str(matfile), "-var", "out", str(pressed),
@@ -275,11 +283,7 @@ def cycle_specimen(work: Path, binary: Path, nprocs: int, given: Path | None) ->
     if given:
         sys.exit(f"ERROR: --cycle-specimen {given}: no dense.data (a folder of liggghts-sinter generate)")
     print("building the default cycle's specimen (generate --scale 1 --seed 1 --dense, ~8 min) ...", flush=True)
-    p = subprocess.run([sys.executable, "-m", "liggghts_sinter", "generate", "--out", str(spec), "--scale", "1",
-                        "--seed", "1", "--mass-scale", "1e10", "--dense", "--liggghts", str(binary), "--np", str(nprocs)],
-                       env=env(), capture_output=True, text=True)
-    if p.returncode != 0:
-        sys.exit(f"ERROR: specimen generation failed: {p.stdout[-1500:]}{p.stderr[-500:]}")
+    generate_full_specimen(spec, binary, nprocs, "--mass-scale", "1e10", "--dense")
     return spec / "dense.data"
 
 

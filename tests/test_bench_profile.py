@@ -39,8 +39,9 @@ def test_perf_report_lines_and_groups():
              "     0.65%  liggghts  [kernel.kallsyms]        [k] follow_page_pte",
              "    15.45%  liggghts  liggghts                 [.] SinterLaw::advance_contact",
              "# Samples: 20K of event 'cpu-clock'"]
-    parsed = [(float(m.group(1)), m.group(2) + " " + m.group(3)) for m in map(prof.PERF_LINE.match, lines) if m]
+    parsed = [row for row in map(prof.perf_line, lines) if row]
     assert [p for p, _ in parsed] == [22.49, 1.30, 0.65, 15.45]
+    assert parsed[0][1] == "liggghts LIGGGHTS::PairStyles::Granular<X>::compute_force"   # perf's empty columns dropped
     groups = [prof.group_of(s) for _, s in parsed]
     assert groups[0].startswith("LIGGGHTS contact loop")
     assert groups[1] == groups[2] == "ghost communication"
