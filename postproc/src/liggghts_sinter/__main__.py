@@ -355,6 +355,9 @@ def _loop_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--dem-iterations", type=int, default=DEM_ITERATIONS, metavar="N",
                    help=f"space-mapping extractions (default {DEM_ITERATIONS}; each further one re-extracts the shift from DEM runs "
                         "at the mapped values on the fitted curves, A68)")
+    p.add_argument("--dem-refit", type=int, default=0, metavar="N",
+                   help="defect-correction steps after the mapping (default 0; each runs the DEM on the fitted curves, "
+                        "corrects the reduced model by the DEM curve and calibrates it again on the data, A71)")
     p.add_argument("--liggghts", metavar="PATH", help="LIGGGHTS binary of the DEM stage (default: env LIGGGHTS_BIN, "
                                                       "else liggghts on PATH)")
 
@@ -371,6 +374,8 @@ def _loop(args) -> int:
             raise ValueError(f"--dem-jobs must be >= 1, got {args.dem_jobs}")
         if args.dem_iterations < 1:
             raise ValueError(f"--dem-iterations must be >= 1, got {args.dem_iterations}")
+        if args.dem_refit < 0:
+            raise ValueError(f"--dem-refit must be >= 0, got {args.dem_refit}")
         if args.dem_confirm > 0:                     # before the search: the DEM stage needs the binary
             from .specimen.generator import liggghts_binary
             try:
@@ -386,7 +391,8 @@ def _loop(args) -> int:
             from .loop.confirm import DEM_TIME_SCALE, dem_confirm
             try:
                 stage = dem_confirm(res, args.dem_confirm, args.out, jobs=args.dem_jobs, liggghts=args.liggghts,
-                                    time_scale=args.dem_time_scale or DEM_TIME_SCALE, iterations=args.dem_iterations)
+                                    time_scale=args.dem_time_scale or DEM_TIME_SCALE, iterations=args.dem_iterations,
+                                    refits=args.dem_refit)
             except (ValueError, RuntimeError) as exc:    # the search's report stays, marked, then the error
                 write_report(res, args.out, ["## DEM stage failed", "", f"`{exc}`", "",
                                              "The numbers of this report are the reduced model's."])

@@ -152,12 +152,18 @@ def _effects_of(values: dict, names) -> dict:
 
 
 def calibrate(dataset, curves, model: Model, start: dict, system=None, noise: float | None = None,
-              max_nfev: int = 200, posterior: dict | None = None) -> Fit:
+              max_nfev: int = 200, posterior: dict | None = None, defects: dict | None = None,
+              bounds_from: dict | None = None) -> Fit:
     """Least-squares fit of ``model`` on ``curves`` (dataset curves) from ``start`` (values of
     every forward parameter, incl. T_ref_K; effect parameters missing there start at their table
     default). ``posterior`` (e.g. ``{"steps": 300, "nwalkers": 16, "burn": 100}``): also sample
-    with emcee and report the posterior median and half the 16-84 % range as the uncertainty."""
+    with emcee and report the posterior median and half the 16-84 % range as the uncertainty.
+    ``defects``: curve label -> values added to the model's curve at the curve's points (the
+    output space mapping of the DEM stage, :mod:`.refit`); ``bounds_from``: the values the
+    forward parameters' bounds are taken from (default ``start``)."""
     system = system or dataset.system()
+    defects = defects or {}
+    bounds_from = bounds_from or start
     sigma = noise or dataset.noise or DEFAULT_NOISE
     table = effect_table()
     pars = lmfit.Parameters()
@@ -165,7 +171,7 @@ def calibrate(dataset, curves, model: Model, start: dict, system=None, noise: fl
         if SEP in k and k.split(SEP)[0] not in model.effects:
             continue
         vary = k in model.params or (SEP in k and k.split(SEP)[1] in table[k.split(SEP)[0]].fitted)
-        lo, hi = _bounds(k, v, table) if vary else (-np.inf, np.inf)
+        lo, hi = _bounds(k, bounds_from.get(k, v), table) if vary else (-np.inf, np.inf)
         pars.add(k, value=float(np.clip(v, lo, hi)) if vary else float(v), vary=vary,
                  min=lo if vary else -np.inf, max=hi if vary else np.inf)
     for e in model.effects:
@@ -180,7 +186,7 @@ def calibrate(dataset, curves, model: Model, start: dict, system=None, noise: fl
     for k in model.params:
         if k not in pars:
             raise ValueError(f"no start value for {k}")
-    data = [(c, c.data.relative_density.to_numpy()) for c in curves]
+    data = [(c, c.data.relative_density.to_numpy() - np.asarray(defects.get(c.label, 0.0), dtype=float)) for c in curves]
     n_data = sum(len(rho) for _, rho in data)
 
     def residual(p):

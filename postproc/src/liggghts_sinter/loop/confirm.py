@@ -10,7 +10,9 @@ DEM specimen does. So the calibrated values are carried over to DEM by an input 
    first point against the specimen's packing fraction, i.e. densification before the data);
    With ``iterations`` N > 1 the step is repeated N − 1 times on the fitted curves (aggressive space
    mapping): the shift s_k re-extracted from DEM runs at p_k gives p_k+1 = p* − s_k.
-2. *run*: DEM with log10_dD0_ref − s on every fitted and held-out curve: the before/after table
+   With ``refits`` N > 0, N defect-correction steps follow on the fitted curves (:mod:`.refit`,
+   A71): the DEM curves at p_k correct the reduced model, which is calibrated on the data again.
+2. *run*: DEM with the mapped values on every fitted and held-out curve: the before/after table
    of the report. The specimen is the map step's (φ = the fit's green density) unless the DEM
    curves started farther than OFFSET_TOLERANCE from the green density (a pressed curve: the
    loading ramp compacts the specimen); then one generated at φ − that offset.
@@ -42,7 +44,7 @@ import pandas as pd
 from scipy import optimize
 
 from .. import materials
-from .calibrate import SEP, predict
+from .calibrate import SEP, predict, start_values
 from .dem import START_MAX_C as ROOM_MAX_C     # a schedule starting at or below it needs no preheating ramp
 from .measurement import apply_measurement
 from .schedule import Schedule
@@ -115,7 +117,7 @@ def dem_schedule(curve) -> tuple[Schedule, float]:
 @dataclass
 class DemRun:
     model: str                 # "before" / "after"
-    step: str                  # "map" / "run" / "halving"
+    step: str                  # "map" / "iterationK" / "refitK" / "run" / "halving"
     curve: str
     role: str
     curve_df: pd.DataFrame     # the DEM curve at the data's times: time_s, relative_density
@@ -224,9 +226,12 @@ def _map_shift(dataset, curves, dem_curves, values, effects, key) -> dict:
 
 def dem_confirm(result, scale: float, out_dir, seed: int = 4, ranks: int = 1, jobs: int = 2,
                 time_scale: float = DEM_TIME_SCALE, liggghts=None, halving: bool = True, iterations: int = DEM_ITERATIONS,
-                log=print) -> DemStage:
+                refits: int = 0, log=print) -> DemStage:
     """The DEM stage of a loop result (see the module): map, then run every curve, for the
-    baseline and (when an effect was found) the final fit. ``jobs`` DEM runs at a time."""
+    baseline and (when an effect was found) the final fit. ``jobs`` DEM runs at a time.
+    ``refits``: defect-correction steps after the mapping (:mod:`.refit`, A71), each one DEM run
+    per fitted curve and model."""
+    from .refit import refit_step
     from ..specimen.generator import liggghts_binary
     from .dem import HALVING_TOLERANCE
     t_start = time.time()
@@ -252,7 +257,9 @@ def dem_confirm(result, scale: float, out_dir, seed: int = 4, ranks: int = 1, jo
                 stage.runs.append(DemRun(t["model"], t["step"], t["curve"].label, t["role"], df, ke, wall, t["phi"]))
 
     def task(model, step, curve, role, fit_values, fit, specimen, ts=time_scale, phi=None):
-        return dict(model=model, step=step, curve=curve, role=role, values=fit_values, effects=fit.effects(),
+        return dict(model=model, step=step, curve=curve, role=role, values=fit_values,
+                    effects={e: {q: float(fit_values.get(f"{e}{SEP}{q}", x)) for q, x in ps.items()}
+                             for e, ps in fit.effects().items()},       # the effect parameters of these values
                     specimen=specimen, out=out / model / f"{step}_{_slug(curve.label)}", time_scale=ts,
                     phi=float(fit.values.get("green_density", ds.green_density)) if phi is None else phi)
 
@@ -294,8 +301,26 @@ def dem_confirm(result, scale: float, out_dir, seed: int = 4, ranks: int = 1, jo
             mapped[name] = dict(fit.values, **{key: fit.values[key] - mp["shift"]})
             log(f"dem: {name}: iteration {k}: shift at the mapped values {again['shift']:+.3f} decades -> "
                 f"log10 dD0 = p* {-mp['shift']:+.3f}")
+    # 3. refit (output space mapping, A71): the DEM curves at p_k correct the reduced model, which
+    # is calibrated again on the data: p_k+1
+    for k in range(1, max(0, refits) + 1):
+        step = f"refit{k}"
+        batch([task(name, step, c, "fitted", mapped[name], fit, specs[name], phi=stage.mapping[name]["phi"])
+               for name, fit in fits.items() for c in fit_curves])
+        for name, fit in fits.items():
+            dems = [r.curve_df for c in fit_curves for r in stage.runs if r.model == name and r.step == step and r.curve == c.label]
+            new, rmse = refit_step(ds, fit_curves, fit, dems, mapped[name], start_values(ds, fit.values["T_ref_K"]),
+                                   noise=ds.noise)
+            varied = {v: float(new.values[v]) for v in new.result.var_names}
+            stage.mapping[name].setdefault("refits", []).append(dict(values={v: float(mapped[name][v]) for v in varied},
+                                                                    dem_rmse=rmse))
+            mapped[name] = dict(mapped[name], **varied)
+            log(f"dem: {name}: refit {k}: DEM RMSE on the fitted curves {rmse:.4f} -> "
+                + ", ".join(f"{v} {x:.6g}" for v, x in varied.items()))
     tasks = []
     for name, fit in fits.items():
+        shown = stage.mapping[name]["refits"][-1]["values"] if stage.mapping[name].get("refits") else (f"dH_gb_{ds.pair}", key)
+        stage.mapping[name]["run_values"] = {k: float(mapped[name][k]) for k in shown if k in mapped[name]}
         tasks += [task(name, "run", c, role, mapped[name], fit, specs[name], phi=stage.mapping[name]["phi"])
                   for c, role in [(c, "fitted") for c in fit_curves] + [(c, "held-out") for c in val_curves]]
         if halving and name == list(fits)[-1]:
@@ -310,7 +335,7 @@ def dem_confirm(result, scale: float, out_dir, seed: int = 4, ranks: int = 1, jo
         change = abs(float(h.curve_df.relative_density.iloc[-1]) - float(full.curve_df.relative_density.iloc[-1]))
         stage.halving = dict(model=h.model, curve=h.curve, change=change, ok=change < HALVING_TOLERANCE)
     stage.runs.sort(key=lambda r: (0 if r.step == "map" else 1 if r.step.startswith("iteration") else
-                                   2 if r.step == "run" else 3, r.step, r.model))
+                                   2 if r.step.startswith("refit") else 3 if r.step == "run" else 4, r.step, r.model))
     stage.points = _points(result, stage)
     stage.wall_s = time.time() - t_start
     return stage
@@ -378,4 +403,13 @@ def dem_section(result, stage) -> list[str]:
           "shift from DEM runs at the mapped values, p_k+1 = p* − s_k; the RMSE columns are the first "
           "extraction's):", "", md_table(maps), "",
           "DEM runs (`dem/`, curves in `dem_points.csv`):", "", md_table(runs), ""]
+    refits = [dict(model=k, step=f"refit {n}", **r["values"], **{"DEM RMSE, fitted": r["dem_rmse"]})
+              for k, m in stage.mapping.items() for n, r in enumerate(m.get("refits", []), 1)]
+    if refits:
+        refits += [dict(model=k, step="run", **m["run_values"], **{"DEM RMSE, fitted": "(table above)"})
+                   for k, m in stage.mapping.items()]
+        L[-1:-1] = ["", "Refit (output space mapping, A71): at each step's values the DEM curves of the fitted curves "
+                    "(their RMSE against the data in the last column) correct the reduced model, which is calibrated "
+                    "again on the data; the last row's values are those of the table above:", "",
+                    md_table(pd.DataFrame(refits))]
     return L

@@ -39,7 +39,8 @@ def rate_for_density(system, schedule, values: dict, key: str, target: float) ->
 def write_synthetic_dataset(out_dir, material, *, rates=(5.0, 10.0, 20.0), T_start_C=1000.0, T_end_C=1525.0,
                             diameters_um=(0.3,), types=(1,), green_density=0.587, effects=None, noise=0.004,
                             n_points=30, end_density=0.90, dH_factor=1.0, seed=1) -> Path:
-    """Write ``out_dir/dataset.toml`` and one CSV per heating rate. The truth: the material
+    """Write ``out_dir/dataset.toml``, one CSV per heating rate and ``truth.json`` (the values
+    and effects the curves were made with). The truth: the material
     table's dH_gb (times ``dH_factor``) and the log10_dD0_ref at which the middle rate ends at
     ``end_density`` without effects (None: the table's value); then ``effects`` on (forward ones in the model, measurement
     ones after it) and noise N(0, ``noise``) per point (seeded). Returns the description's path."""
@@ -85,4 +86,6 @@ def write_synthetic_dataset(out_dir, material, *, rates=(5.0, 10.0, 20.0), T_sta
                   f"T_end_C = {T_end_C}", f"rate_K_per_min = {rate}", ""]
     path = out / "dataset.toml"
     path.write_text("\n".join(lines))
+    import json
+    (out / "truth.json").write_text(json.dumps({"values": truth, "effects": effects}, indent=1) + "\n")
     return path
