@@ -95,7 +95,7 @@ def test_dem_stage_carries_the_reduced_calibration_over_to_dem(tmp_path):
     """The DEM stage on its real path, short: "measured" curves made by DEM runs (pressureless
     Al2O3 of Table 1's sizes, 50 and 100 K/min from 20 to 1450 C, the truth one decade above the
     table's delta D0gb, noise 0.002), the reduced model calibrated on 50 K/min, the DEM stage maps
-    its values onto DEM: the DEM runs at the mapped values follow the DEM-made curves much closer
+    its values onto DEM (one extraction, one refit step): the DEM runs at the mapped values follow the DEM-made curves much closer
     than DEM at the reduced model's own values, on the fitted and the held-out rate, and the mapped
     delta D0gb is the truth's within 0.25 decades. Time scale 20000 (5x the stage's default), for time."""
     import numpy as np
@@ -139,7 +139,7 @@ def test_dem_stage_carries_the_reduced_calibration_over_to_dem(tmp_path):
     ds = load_dataset(data / "dataset.toml")
     r = run_loop(ds, fit=["50"], validate=["100"], max_effects=0, max_nfev=60, log=lambda s: None)
     stage = dem_confirm(r, 0.1, tmp_path / "out", time_scale=ts, halving=False, liggghts=liggghts_binary(),
-                        log=lambda s: None)
+                        iterations=1, refits=1, log=lambda s: None)
     table, runs = dem_tables(r, stage)
     t = table.set_index("curve")
     (unmapped,) = [x for x in stage.runs if x.step == "map"]
@@ -153,6 +153,11 @@ def test_dem_stage_carries_the_reduced_calibration_over_to_dem(tmp_path):
     assert t.loc["50 K/min", "rmse_before"] < 0.5 * rmse_unmapped and t.loc["50 K/min", "rmse_before"] < 0.015, msg
     assert t.loc["100 K/min", "rmse_before"] < 0.02, msg
     assert abs(mapped - true_ref) < 0.25, msg
+    # a refit step (A71) after the mapping: the runs above are at its values, delta D_gb
+    # at T_ref stays the truth's within the same band
+    (refit,) = stage.mapping["before"]["refits"]
+    assert abs(stage.mapping["before"]["run_values"]["log10_dD0_ref_11"] - true_ref) < 0.25, msg
+    assert refit["values"]["log10_dD0_ref_11"] == pytest.approx(mapped), msg
     # at 5x the stage's time scale the runs are not quasi-static (ke_el up to ~1 where sintering
     # starts); the mapping needs only that the truth and the stage run alike. Checked: it is measured
     assert np.isfinite(runs.max_ke_el).all(), runs

@@ -248,7 +248,8 @@ def test_space_mapping_iterations_approach_the_fixed_point(monkeypatch, tmp_path
     result = SimpleNamespace(dataset=ds, fit_labels=[curves[0].label], validate_labels=[curves[1].label],
                              baseline=fit, final=fit, chosen=[], points=points)
     for iterations, shifts in ((1, [-0.7]), (3, [-0.7, -0.35, -0.525])):
-        stage = confirm.dem_confirm(result, 0.1, tmp_path, iterations=iterations, halving=False, log=lambda *a: None)
+        stage = confirm.dem_confirm(result, 0.1, tmp_path, iterations=iterations, refits=0, halving=False,
+                                    log=lambda *a: None)
         got = [it["shift"] for it in stage.mapping["before"]["iterations"]]
         np.testing.assert_allclose(got, shifts, atol=0.01)
         assert stage.mapping["before"]["shift"] == pytest.approx(shifts[-1], abs=0.01)

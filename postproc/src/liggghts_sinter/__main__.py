@@ -351,12 +351,12 @@ def _loop_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--dem-jobs", type=int, default=2, help="DEM runs at a time (default 2, one core each)")
     p.add_argument("--dem-time-scale", type=float, default=None,
                    help="hot time scale of the DEM runs (default 4000; cold 10x)")
-    from .loop.confirm import DEM_ITERATIONS
+    from .loop.confirm import DEM_ITERATIONS, DEM_REFITS
     p.add_argument("--dem-iterations", type=int, default=DEM_ITERATIONS, metavar="N",
                    help=f"space-mapping extractions (default {DEM_ITERATIONS}; each further one re-extracts the shift from DEM runs "
                         "at the mapped values on the fitted curves, A68)")
-    p.add_argument("--dem-refit", type=int, default=0, metavar="N",
-                   help="defect-correction steps after the mapping (default 0; each runs the DEM on the fitted curves, "
+    p.add_argument("--dem-refit", type=int, default=DEM_REFITS, metavar="N",
+                   help=f"defect-correction steps after the mapping (default {DEM_REFITS}; each runs the DEM on the fitted curves, "
                         "corrects the reduced model by the DEM curve and calibrates it again on the data, A71)")
     p.add_argument("--liggghts", metavar="PATH", help="LIGGGHTS binary of the DEM stage (default: env LIGGGHTS_BIN, "
                                                       "else liggghts on PATH)")

@@ -49,7 +49,8 @@ from .dem import START_MAX_C as ROOM_MAX_C     # a schedule starting at or below
 from .measurement import apply_measurement
 from .schedule import Schedule
 
-__all__ = ["dem_powder", "dem_schedule", "dem_confirm", "DemStage", "ROOM_C", "DEM_TIME_SCALE", "DEM_ITERATIONS"]
+__all__ = ["dem_powder", "dem_schedule", "dem_confirm", "DemStage", "ROOM_C", "DEM_TIME_SCALE", "DEM_ITERATIONS",
+           "DEM_REFITS"]
 
 ROOM_C = 20.0              # the DEM specimen's radii are at room temperature
 LOADING_S = 300.0          # pressed schedules: the load ramps up at room temperature in 5 min (in.cycle's loading)
@@ -61,6 +62,8 @@ TABLE1_DT_REAL = 5e-11
 TABLE1_SKIN_M = 5e-7
 SHIFT_BOUND = 4.0          # |s| of the mapping in decades of delta D0gb
 DEM_ITERATIONS = 2         # space-mapping extractions: the second at the mapped values (alumina: DEM RMSE x0.65, A68)
+DEM_REFITS = 0             # defect-correction steps after the mapping (A71): opt-in; on alumina the refit's values run
+                           # where halving the DEM time scale moves the curve by 0.016
 GREEN_SHIFT_BOUND = 0.05   # |shift| of the reduced model's green density in the mapping
 OFFSET_TOLERANCE = 0.005   # a DEM curve starting farther from the fit's green density gets a specimen at phi - offset
 
@@ -226,7 +229,7 @@ def _map_shift(dataset, curves, dem_curves, values, effects, key) -> dict:
 
 def dem_confirm(result, scale: float, out_dir, seed: int = 4, ranks: int = 1, jobs: int = 2,
                 time_scale: float = DEM_TIME_SCALE, liggghts=None, halving: bool = True, iterations: int = DEM_ITERATIONS,
-                refits: int = 0, log=print) -> DemStage:
+                refits: int = DEM_REFITS, log=print) -> DemStage:
     """The DEM stage of a loop result (see the module): map, then run every curve, for the
     baseline and (when an effect was found) the final fit. ``jobs`` DEM runs at a time.
     ``refits``: defect-correction steps after the mapping (:mod:`.refit`, A71), each one DEM run
