@@ -8,7 +8,8 @@ works on the DEM curve itself (Echeverría & Hemker, Comput. Methods Appl. Math.
 defect correction with a surrogate). At the values p_k, with the DEM curves D(p_k) and the reduced
 model's R(p_k) on the fitted curves, the defect d_k = D(p_k) − R(p_k) is a curve per fitted curve;
 the reduced model corrected by it, R(p) + d_k, is calibrated on the data (the fit's parameters
-except the green density, which the DEM specimen fixes; the bounds of the first fit), which gives
+except the green density, which the DEM specimen fixes; the search's bounds about the material
+table's values), which gives
 p_k+1. The corrected model equals the DEM at p_k and moves with the reduced model's sensitivities
 around it, so a fixed point p = p_k+1 = p_k is a DEM fit to the data up to the difference of the
 two models' sensitivities (first-order optimality with the reduced model's Jacobian). Each step
