@@ -24,7 +24,7 @@ from .. import materials
 from .candidates import effect_table
 from .measurement import apply_measurement
 
-__all__ = ["Model", "Fit", "calibrate", "predict", "default_params", "start_values", "DEFAULT_NOISE",
+__all__ = ["Model", "Fit", "calibrate", "predict", "effects_of", "default_params", "start_values", "DEFAULT_NOISE",
            "reference_temperature_K"]
 
 DEFAULT_NOISE = 0.005          # 1-sigma of a point when the dataset declares none (digitised, A59)
@@ -60,12 +60,7 @@ class Fit:
 
     def effects(self) -> dict:
         """name -> parameters, the effects dict of the forward models."""
-        out = {e: {} for e in self.model.effects}
-        for k, v in self.values.items():
-            if SEP in k:
-                e, p = k.split(SEP)
-                out[e][p] = v
-        return out
+        return effects_of(self.values, self.model.effects)
 
     def forward_params(self) -> dict:
         return {k: v for k, v in self.values.items() if SEP not in k}
@@ -142,7 +137,8 @@ def _measurement_names() -> set:
     return {n for n, e in effect_table().items() if e.is_measurement}
 
 
-def _effects_of(values: dict, names) -> dict:
+def effects_of(values: dict, names) -> dict:
+    """name -> parameters of the effects ``names``, from values with EFFECT__PARAM keys."""
     out = {e: {} for e in names}
     for k, v in values.items():
         if SEP in k:
@@ -191,7 +187,7 @@ def calibrate(dataset, curves, model: Model, start: dict, system=None, noise: fl
 
     def residual(p):
         values = p.valuesdict()
-        effects = _effects_of(values, model.effects)
+        effects = effects_of(values, model.effects)
         try:
             out = [(predict(c, system, values, effects).relative_density.to_numpy() - rho) / sigma for c, rho in data]
         except ValueError as exc:          # parameters the forward model refuses count as far off

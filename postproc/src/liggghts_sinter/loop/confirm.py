@@ -44,7 +44,7 @@ import pandas as pd
 from scipy import optimize
 
 from .. import materials
-from .calibrate import SEP, predict, start_values
+from .calibrate import SEP, effects_of, predict, start_values
 from .dem import START_MAX_C as ROOM_MAX_C     # a schedule starting at or below it needs no preheating ramp
 from .measurement import apply_measurement
 from .schedule import Schedule
@@ -261,8 +261,7 @@ def dem_confirm(result, scale: float, out_dir, seed: int = 4, ranks: int = 1, jo
 
     def task(model, step, curve, role, fit_values, fit, specimen, ts=time_scale, phi=None):
         return dict(model=model, step=step, curve=curve, role=role, values=fit_values,
-                    effects={e: {q: float(fit_values.get(f"{e}{SEP}{q}", x)) for q, x in ps.items()}
-                             for e, ps in fit.effects().items()},       # the effect parameters of these values
+                    effects=effects_of(fit_values, fit.effects()),   # the effect parameters of these values
                     specimen=specimen, out=out / model / f"{step}_{_slug(curve.label)}", time_scale=ts,
                     phi=float(fit.values.get("green_density", ds.green_density)) if phi is None else phi)
 
