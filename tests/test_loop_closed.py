@@ -97,7 +97,8 @@ def test_dem_stage_carries_the_reduced_calibration_over_to_dem(tmp_path):
     table's delta D0gb, noise 0.002), the reduced model calibrated on 50 K/min, the DEM stage maps
     its values onto DEM (one extraction, one refit step): the DEM runs at the mapped values follow the DEM-made curves much closer
     than DEM at the reduced model's own values, on the fitted and the held-out rate, and the mapped
-    delta D0gb is the truth's within 0.25 decades. Time scale 20000 (5x the stage's default), for time."""
+    delta D0gb is the truth's within 0.25 decades. Fixed time scale 20000 (5x the stage's former fixed 4000; its
+    default adapts, A70), for time: the truth curves and the stage on the same fixed scales."""
     import numpy as np
     import pandas as pd
     from liggghts_sinter.loop.calibrate import start_values
@@ -138,7 +139,7 @@ def test_dem_stage_carries_the_reduced_calibration_over_to_dem(tmp_path):
     (data / "dataset.toml").write_text("\n".join(lines))
     ds = load_dataset(data / "dataset.toml")
     r = run_loop(ds, fit=["50"], validate=["100"], max_effects=0, max_nfev=60, log=lambda s: None)
-    stage = dem_confirm(r, 0.1, tmp_path / "out", time_scale=ts, halving=False, liggghts=liggghts_binary(),
+    stage = dem_confirm(r, 0.1, tmp_path / "out", time_scale=ts, adapt_rate=0.0, halving=False, liggghts=liggghts_binary(),
                         iterations=1, refits=1, log=lambda s: None)
     table, runs = dem_tables(r, stage)
     t = table.set_index("curve")

@@ -235,10 +235,10 @@ def test_space_mapping_iterations_approach_the_fixed_point(monkeypatch, tmp_path
     best = start_values(ds, 1500.0)
     best[key] = rate_for_density(ds.system(), curves[0].schedule, best, key, 0.85)
 
-    def fake_dem(curve, material, values, effects, specimen, out, powder, time_scale, liggghts, ranks):
+    def fake_dem(curve, material, values, effects, specimen, out, powder, time_scale, adapt_rate, liggghts, ranks):
         d = values[key] - best[key]
         df = predict(curve, ds.system(), dict(values, **{key: values[key] - 0.7 + 0.5 * d}), effects)
-        return df[["time_s", "relative_density"]], 0.0, 0.0
+        return df[["time_s", "relative_density"]], 0.0, 0.0, 0
 
     monkeypatch.setattr(confirm, "_run_dem", fake_dem)
     monkeypatch.setattr(confirm, "_specimen", lambda *a, **k: tmp_path)
@@ -255,3 +255,67 @@ def test_space_mapping_iterations_approach_the_fixed_point(monkeypatch, tmp_path
         assert stage.mapping["before"]["shift"] == pytest.approx(shifts[-1], abs=0.01)
         steps = [r.step for r in stage.runs]
         assert steps.count("run") == 2 and steps.count("map") == 1 and len(steps) == 3 + (iterations - 1)
+
+
+def test_dem_verdict_judges_the_effect_on_held_out_dem_runs():
+    """The report's DEM verdict: the held-out DEM RMSE ratio after/before, hand-computed, against
+    the search's acceptance (x0.8), and the halving check's failure named."""
+    from types import SimpleNamespace
+    from liggghts_sinter.loop.confirm import DemStage, dem_verdict
+    pts = pd.DataFrame({"curve": ["a", "a", "b", "b"], "role": ["fitted", "fitted", "held-out", "held-out"],
+                        "measured": [0.6, 0.7, 0.6, 0.8], "before_dem": [0.62, 0.72, 0.63, 0.84],
+                        "after_dem": [0.61, 0.71, 0.62, 0.82]})
+    result = SimpleNamespace(chosen=["grain_growth"], validate_labels=["b"])
+    stage = DemStage(points=pts, mapping={}, halving={"model": "after", "curve": "a", "change": 0.002, "quarter_change": None,
+                                                      "ok": True})
+    # held out: before sqrt((0.03^2 + 0.04^2) / 2) = 0.035355, after sqrt((0.02^2 + 0.02^2) / 2) = 0.02: x0.566
+    line = dem_verdict(result, stage)
+    assert "x0.57 (0.0354 -> 0.0200): confirmed." in line and "converged" not in line
+    stage.points = pts.assign(after_dem=[0.61, 0.71, 0.63, 0.835])      # after 0.0325: x0.92
+    stage.halving = {"model": "after", "curve": "a", "change": 0.0071, "quarter_change": 0.0093, "ok": False}
+    line = dem_verdict(result, stage)
+    assert "x0.92" in line and "NOT confirmed by the DEM" in line
+    assert "halving moves a final rho_rel by 0.0071, a quarter by 0.0093" in line
+    assert dem_verdict(SimpleNamespace(chosen=[], validate_labels=["b"]), stage) is None
+
+
+@pytest.mark.parametrize("offsets, runs, ok", [({2: 0.002}, 1, True),                 # halving agrees
+                                               ({2: 0.011, 4: 0.001}, 2, True),     # the halved run scatters
+                                               ({2: 0.006, 4: 0.012}, 2, False)])   # a time-scale error
+def test_halving_check_takes_a_quarter_when_the_halved_run_fails(monkeypatch, tmp_path, offsets, runs, ok):
+    """The DEM stage's scaling check with a stand-in DEM whose final rho_rel at a refinement k
+    (time scale and rate / k, read from the run's arguments) is offset by a given amount: the run
+    at a quarter comes only after a failed halving, and the check passes when either agrees within
+    0.005 (the report says which)."""
+    from types import SimpleNamespace
+    from liggghts_sinter.loop import confirm
+    from liggghts_sinter.loop.calibrate import predict, start_values
+    import liggghts_sinter.specimen.generator as generator
+    ds = load_dataset(ALUMINA_DS)
+    curves = ds.curves[:2]
+    best = start_values(ds, 1500.0)
+    seen = []
+
+    def fake_dem(curve, material, values, effects, specimen, out, powder, time_scale, adapt_rate, liggghts, ranks):
+        k = round(confirm.DEM_ADAPT_RATE / adapt_rate)
+        assert time_scale == pytest.approx(confirm.DEM_TIME_SCALE / k)       # every bound and the rate / k
+        seen.append(k)
+        df = predict(curve, ds.system(), values, effects)[["time_s", "relative_density"]]
+        return df.assign(relative_density=df.relative_density + offsets.get(k, 0.0)), 0.0, 0.0, 0
+
+    monkeypatch.setattr(confirm, "_run_dem", fake_dem)
+    monkeypatch.setattr(confirm, "_specimen", lambda *a, **k: tmp_path)
+    monkeypatch.setattr(generator, "liggghts_binary", lambda *a, **k: tmp_path)
+    fit = SimpleNamespace(values=best, effects=lambda: {})
+    points = pd.concat([pd.DataFrame({"curve": c.label, "time_s": c.data.time_s, "measured": 0.7, "role": role})
+                        for c, role in zip(curves, ("fitted", "held-out"))], ignore_index=True)
+    result = SimpleNamespace(dataset=ds, fit_labels=[curves[0].label], validate_labels=[curves[1].label],
+                             baseline=fit, final=fit, chosen=[], points=points)
+    stage = confirm.dem_confirm(result, 0.1, tmp_path, iterations=1, refits=0, log=lambda *a: None)
+    assert sorted(k for k in seen if k > 1) == [2, 4][:runs]
+    h = stage.halving
+    assert h["change"] == pytest.approx(offsets[2], abs=1e-12) and h["ok"] is ok
+    assert (h["quarter_change"] is None) == (runs == 1)
+    text = "\n".join(confirm.dem_section(result, stage))
+    assert ("scatter between runs" in text) == (runs == 2 and ok)
+    assert ("NOT converged in the time scale" in text) == (not ok)

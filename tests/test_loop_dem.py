@@ -31,25 +31,46 @@ def test_bad_input_is_named(tmp_path):
         simulate_dem(Schedule.constant_rate(1000, 1100, 10), ALUMINA, tmp_path, out_dir=tmp_path)
     with pytest.raises(ValueError, match="unknown effect 'creep'"):
         simulate_dem(Schedule.constant_rate(20, 1100, 10), ALUMINA, tmp_path, effects={"creep": {}}, out_dir=tmp_path)
+    with pytest.raises(ValueError, match=r"adapt: unknown keys \['tol'\]"):
+        simulate_dem(Schedule.constant_rate(20, 1100, 10), ALUMINA, tmp_path, adapt={"tol": 1}, out_dir=tmp_path)
+    with pytest.raises(ValueError, match="adapt rate must be >= 0"):
+        simulate_dem(Schedule.constant_rate(20, 1100, 10), ALUMINA, tmp_path, adapt={"rate": -0.4}, out_dir=tmp_path)
+    with pytest.raises(ValueError, match=r"adapt max 5000 must be >= the cold time scale 10000 \(10 x time_scale\)"):
+        simulate_dem(Schedule.constant_rate(20, 1100, 10), ALUMINA, tmp_path, adapt={"rate": 0.4, "max": 5000},
+                     out_dir=tmp_path)
     with pytest.raises(ValueError, match="no dense.data"):
         simulate_dem(Schedule.constant_rate(20, 1100, 10), ALUMINA, tmp_path / "none", out_dir=tmp_path,
                      liggghts=str(liggghts_binary()))
 
 
 @pytest.mark.slow
-def test_short_run_with_every_effect(tmp_path):
+@pytest.mark.parametrize("adapt", [None, {"rate": 0.4}], ids=["fixed", "adaptive"])
+def test_short_run_with_every_effect(tmp_path, adapt):
     """320 alumina particles: loading to 5 MPa in 5 min and 1 min hold at 20 degC (as the cycle's
-    stage 1), then 20 -> 960 degC at 20 K/min (cold below 899 degC)."""
+    stage 1), then 20 -> 960 degC at 20 K/min (cold below 899 degC). On the fixed scales and on
+    the adaptive one (A70; the run then goes in chunks and its rows come on a process-time grid):
+    the effects' closed forms hold on the process time either way."""
     t_heat = 940 / 20 * 60
     schedule = Schedule([0, 360, 360 + t_heat], [20, 20, 960], pressure_points=[(0, 0), (300, 5), (360 + t_heat, 5)])
     tau, beta = 120.0, 0.8
     gg = {"n": 3.0, "log10_k0": 14.0, "Q": 400e3, "G0_um": 0.5, "m": 1.0}
     curve = simulate_dem(schedule, ALUMINA, dict(scale=0.1, seed=2), params={"green_density": 0.6},
                          effects={"thermal_lag": {"tau_s": tau}, "grain_growth": gg, "die_friction": {"beta": beta}},
-                         out_dir=tmp_path / "run", liggghts=str(liggghts_binary()))
+                         out_dir=tmp_path / "run", liggghts=str(liggghts_binary()), adapt=adapt)
     assert curve.attrs["green_density"] == pytest.approx(0.6, abs=0.02)
     assert curve["time_s"].iloc[-1] == pytest.approx(schedule.end_s, rel=1e-6)
     t = curve["time_s"].to_numpy()
+    # the fixed scales' steps: 1000 in the holds and above T_on = 899 degC, 10000 in the cold ramp
+    fixed_steps = (360 / 1000.0 + (899 - 20) / (20 / 60) / 10000.0 + (960 - 899) / (20 / 60) / 1000.0) / (5e-11 * 1e5)
+    if adapt:
+        # every 1/200 of the process time has its row (at the first step at or after it), and the
+        # scale rose above those least scales: fewer steps
+        grid = np.arange(1, 200) * schedule.end_s / 200
+        after = t[np.searchsorted(t, grid - 1e-9)]
+        assert np.all(after - grid < 0.02 * schedule.end_s / 200), (after - grid).max()
+        assert curve.attrs["steps"] < 0.5 * fixed_steps, curve.attrs
+    else:
+        assert curve.attrs["steps"] == pytest.approx(fixed_steps, abs=3), curve.attrs
     assert np.allclose(curve["temperature_C"], schedule.temperature_C(t), atol=1e-6)
     # thermal lag: exact first-order response to a ramp of b = 20 K/min starting at 360 s
     b = 20 / 60
@@ -88,8 +109,8 @@ def test_schedule_run_reproduces_the_cycle_curve(tmp_path):
                    liggghts=liggghts_binary())
     assert res["ok"]
     curve = ds.curve("1400C")
-    df, ke, _ = confirm._run_dem(curve, ds.material, {}, {}, tmp_path / "specimen", tmp_path / "run", powder,
-                                 4000.0, str(liggghts_binary()), 1)
+    df, ke, _, _ = confirm._run_dem(curve, ds.material, {}, {}, tmp_path / "specimen", tmp_path / "run", powder,
+                                    confirm.DEM_TIME_SCALE, confirm.DEM_ADAPT_RATE, str(liggghts_binary()), 1)
     measured = curve.data.relative_density.to_numpy()
     diff = df.relative_density.to_numpy() - measured
     hot = (curve.data.temperature_C >= 800).to_numpy()

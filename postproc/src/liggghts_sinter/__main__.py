@@ -349,9 +349,13 @@ def _loop_arguments(p: argparse.ArgumentParser) -> None:
                         "mapping (A68); 0: no DEM stage, the report's numbers are then the reduced model's (minutes "
                         "instead of seconds: the DEM stage takes about 16 min for three alumina curves on 2 cores)")
     p.add_argument("--dem-jobs", type=int, default=2, help="DEM runs at a time (default 2, one core each)")
-    p.add_argument("--dem-time-scale", type=float, default=None,
-                   help="hot time scale of the DEM runs (default 4000; cold 10x)")
-    from .loop.confirm import DEM_ITERATIONS, DEM_REFITS
+    from .loop.confirm import DEM_ADAPT_RATE, DEM_ITERATIONS, DEM_REFITS, DEM_TIME_SCALE
+    p.add_argument("--dem-time-scale", type=float, default=DEM_TIME_SCALE,
+                   help=f"least hot time scale of the DEM runs (default {DEM_TIME_SCALE:g}; cold 10x; adapting up to 15x / 100x; "
+                        "with --dem-adapt 0 the fixed hot scale)")
+    p.add_argument("--dem-adapt", type=float, default=DEM_ADAPT_RATE, metavar="RATE",
+                   help=f"the DEM runs' adaptive time scale: the specimen's strain rate in simulated time [1/s] "
+                        f"(default {DEM_ADAPT_RATE:g}, as in.cycle; 0: fixed scales, A70)")
     p.add_argument("--dem-iterations", type=int, default=DEM_ITERATIONS, metavar="N",
                    help=f"space-mapping extractions (default {DEM_ITERATIONS}; each further one re-extracts the shift from DEM runs "
                         "at the mapped values on the fitted curves, A68)")
@@ -376,6 +380,10 @@ def _loop(args) -> int:
             raise ValueError(f"--dem-iterations must be >= 1, got {args.dem_iterations}")
         if args.dem_refit < 0:
             raise ValueError(f"--dem-refit must be >= 0, got {args.dem_refit}")
+        if not args.dem_time_scale > 0:
+            raise ValueError(f"--dem-time-scale must be > 0, got {args.dem_time_scale}")
+        if not args.dem_adapt >= 0:
+            raise ValueError(f"--dem-adapt must be >= 0 [1/s] (0: fixed time scales), got {args.dem_adapt}")
         if args.dem_confirm > 0:                     # before the search: the DEM stage needs the binary
             from .specimen.generator import liggghts_binary
             try:
@@ -388,10 +396,10 @@ def _loop(args) -> int:
                        posterior={"steps": args.posterior} if args.posterior > 0 else None)
         stage = None
         if args.dem_confirm > 0:
-            from .loop.confirm import DEM_TIME_SCALE, dem_confirm
+            from .loop.confirm import dem_confirm
             try:
                 stage = dem_confirm(res, args.dem_confirm, args.out, jobs=args.dem_jobs, liggghts=args.liggghts,
-                                    time_scale=args.dem_time_scale or DEM_TIME_SCALE, iterations=args.dem_iterations,
+                                    time_scale=args.dem_time_scale, adapt_rate=args.dem_adapt, iterations=args.dem_iterations,
                                     refits=args.dem_refit)
             except (ValueError, RuntimeError) as exc:    # the search's report stays, marked, then the error
                 write_report(res, args.out, ["## DEM stage failed", "", f"`{exc}`", "",
@@ -402,11 +410,14 @@ def _loop(args) -> int:
         return _fail(exc)
     print(f"{path}: {', '.join(res.chosen) or 'no effect found'}; " + "; ".join(res.confidence))
     if stage is not None:
-        from .loop.confirm import dem_tables
+        from .loop.confirm import dem_tables, dem_verdict
         table, _ = dem_tables(res, stage)
         for row in table[table.curve.str.startswith("all ")].itertuples():
             print(f"DEM {row.curve}: RMSE {row.rmse_before:.4f} -> {row.rmse_after:.4f}, max |d rho| "
                   f"{row.max_abs_before:.4f} -> {row.max_abs_after:.4f}")
+        verdict = dem_verdict(res, stage)
+        if verdict:
+            print(verdict)
     return 0
 
 

@@ -3,7 +3,9 @@
 material include and the candidate effects as keywords of fix sinter/temperature / sinter/press.
 Returns the curve (time_s, temperature_C, relative_density) with the quasi-static check in
 ``attrs``: ``max_ke_el`` (kinetic / elastic energy over the run after its first 5 %) and, with ``check_halving``, the
-change of the final rho_rel when the time scale is halved (the cycle's check: < 0.005)."""
+change of the final rho_rel when the time scale is halved (with ``adapt``: its bounds and rate; the cycle's check: < 0.005).
+``adapt`` (A70): a dict of in.schedule's adaptive time scale, rate [1/s of simulated time] and optionally max,
+max_cold, servo_band (None or rate 0: the fixed scales)."""
 from __future__ import annotations
 
 import json
@@ -25,7 +27,7 @@ from .effects import resolve
 from .params import check_params, pair_diffusion, pair_keys
 from .schedule import Schedule
 
-__all__ = ["simulate_dem", "effect_keywords", "QUASI_STATIC_KE_EL", "HALVING_TOLERANCE"]
+__all__ = ["simulate_dem", "adapt_variables", "effect_keywords", "QUASI_STATIC_KE_EL", "HALVING_TOLERANCE"]
 
 SCRIPT = resources.files("liggghts_sinter").joinpath("lammps/in.schedule")
 QUASI_STATIC_KE_EL = 0.05      # largest kinetic / elastic energy of a quasi-static run (A19)
@@ -121,13 +123,13 @@ def simulate_dem(schedule: Schedule, material_toml, specimen, params: dict | Non
                  out_dir="dem_run", ranks: int = 1, liggghts=None, time_scale: float = 1000.0,
                  mass_scale: float = 1e10, dt_real: float = 5e-11, n_thermo: int = 200,
                  check_halving: bool = False, timeout: float | None = None, servo: dict | None = None,
-                 skin: float = 5e-7) -> pd.DataFrame:
+                 skin: float = 5e-7, adapt: dict | None = None) -> pd.DataFrame:
     """The DEM curve under ``schedule`` (columns time_s, temperature_C (the furnace program, as
     the reduced model), relative_density, specimen_C, ke_el, p_set_MPa, p_zz_MPa, grain_size_um). ``specimen``: a generated folder (or its dense.data) or
     a dict of :func:`liggghts_sinter.specimen.generate` kwargs (e.g. ``dict(scale=0.2, seed=1)``;
     its ``phi`` = params["green_density"] when given). ``attrs``: max_ke_el, quasi_static,
-    green_density, wall_s, and with ``check_halving`` halving_change (a second run at
-    time_scale / 2)."""
+    green_density, wall_s, steps, and with ``check_halving`` halving_change (a second run at
+    time_scale / 2, with ``adapt`` every bound and the rate / 2)."""
     if not isinstance(schedule, Schedule):
         raise ValueError("schedule must be a liggghts_sinter.loop.schedule.Schedule")
     if not (isinstance(ranks, int) and ranks >= 1):
@@ -137,6 +139,7 @@ def simulate_dem(schedule: Schedule, material_toml, specimen, params: dict | Non
         raise ValueError(f"the schedule starts at {T_first:g} degC: the DEM specimen is at room temperature and would "
                          f"be heated in one step (thermal shock: every radius expands at once); start it at or below "
                          f"{START_MAX_C:g} degC, e.g. Schedule.constant_rate(20, T_end, rate)")
+    adapt_vars = adapt_variables(adapt, time_scale)
     table = material_tables.load(material_toml)
     keywords = effect_keywords(effects)
     binary = liggghts_binary(liggghts)
@@ -164,6 +167,7 @@ def simulate_dem(schedule: Schedule, material_toml, specimen, params: dict | Non
         D0, dH = pair_diffusion(table, params, i, j)
         variables[f"D0_{key}"] = f"{D0:.17g}"
         variables[f"dH_{key}"] = f"{dH:.17g}"
+    variables.update(adapt_vars)
     variables.update(servo or {})
     wall = _run(binary, out, variables, ranks, timeout)
     curve = _curve(out / "log.lammps")
@@ -173,16 +177,43 @@ def simulate_dem(schedule: Schedule, material_toml, specimen, params: dict | Non
     if check_halving:
         half = out / "half_time_scale"
         half.mkdir(exist_ok=True)
-        _run(binary, half, dict(variables, out=half, time_scale=time_scale / 2), ranks, timeout)
+        halved = {k: adapt_vars[k] / 2 for k in ("time_scale_adapt", "time_scale_max", "time_scale_max_cold") if k in adapt_vars}
+        _run(binary, half, dict(variables, out=half, time_scale=time_scale / 2, **halved), ranks, timeout)
         other = _curve(half / "log.lammps")
         change = float(abs(other["relative_density"].iloc[-1] - curve["relative_density"].iloc[-1]))
         curve.attrs.update(halving_change=change, halving_ok=change < HALVING_TOLERANCE)
     return curve
 
 
+def adapt_variables(adapt: dict | None, time_scale: float) -> dict:
+    """in.schedule's -var overrides of an ``adapt`` dict (A70): rate [1/s], max (default 15 x
+    time_scale), max_cold (default 100 x time_scale), servo_band (default 0.05); {} when off."""
+    adapt = dict(adapt or {})
+    unknown = set(adapt) - {"rate", "max", "max_cold", "servo_band"}
+    if unknown:
+        raise ValueError(f"adapt: unknown keys {sorted(unknown)} (rate, max, max_cold, servo_band)")
+    rate = float(adapt.get("rate", 0.0))
+    if not rate >= 0.0:
+        raise ValueError(f"adapt rate must be >= 0 [1/s], got {adapt.get('rate')!r}")
+    if rate == 0.0:
+        return {}
+    smax = float(adapt.get("max", 15.0 * time_scale))
+    smax_cold = float(adapt.get("max_cold", max(100.0 * time_scale, smax)))
+    band = float(adapt.get("servo_band", 0.05))
+    if not smax >= 10.0 * time_scale:     # fix sinter/temperature: at least every piece's built scale
+        raise ValueError(f"adapt max {smax:g} must be >= the cold time scale {10.0 * time_scale:g} (10 x time_scale)")
+    if not smax_cold >= smax:
+        raise ValueError(f"adapt max_cold {smax_cold:g} must be >= max {smax:g}")
+    if not 0.0 < band <= 1.0:
+        raise ValueError(f"adapt servo_band must be in (0, 1], got {band:g}")
+    return dict(time_scale_adapt=rate, time_scale_max=smax, time_scale_max_cold=smax_cold, time_scale_servo_band=band)
+
+
 def _curve(log: Path) -> pd.DataFrame:
     th = read_thermo(log).drop_duplicates("Step", keep="last")
     col = lambda name: th[name].to_numpy()   # noqa: E731
-    return pd.DataFrame({"time_s": col("time"), "temperature_C": col("Tf_C"), "relative_density": col("rho_rel"),
+    curve = pd.DataFrame({"time_s": col("time"), "temperature_C": col("Tf_C"), "relative_density": col("rho_rel"),
                          "specimen_C": col("T_C"), "ke_el": col("ke_el"), "p_set_MPa": col("p_set") / 1e6,
                          "p_zz_MPa": col("p_zz") / 1e6, "grain_size_um": col("G_um")})
+    curve.attrs["steps"] = int(th["Step"].iloc[-1])
+    return curve

@@ -151,6 +151,10 @@ def write_report(result, out_dir, extra_sections: list[str] | None = None, dem=N
     else:
         L.append("**No effect found**: the baseline calibration is kept.")
     L += [""] + [f"- round {i}: {c}" for i, c in enumerate(result.confidence, 1)] + [""]
+    if dem is not None:
+        from .confirm import dem_verdict
+        verdict = dem_verdict(result, dem)
+        L += [f"**{verdict}**", ""] if verdict else []
     for name in result.chosen:
         e = effects[name]
         pars = ", ".join(f"{p} = {result.final.values[f'{name}{SEP}{p}']:.4g} {s['unit']}"
