@@ -277,6 +277,10 @@ def test_dem_verdict_judges_the_effect_on_held_out_dem_runs():
     assert "x0.92" in line and "NOT confirmed by the DEM" in line
     assert "halving moves a final rho_rel by 0.0071, a quarter by 0.0093" in line
     assert dem_verdict(SimpleNamespace(chosen=[], validate_labels=["b"]), stage) is None
+    stage.mapping = {"after": {"refits": [{"dem_rmse": 0.0174}, {"dem_rmse": 0.0107}], "run_rmse": 0.0123,
+                               "refit_settled": False}}
+    assert "the refit of 'after' did not settle (its last step raised the fitted DEM RMSE from 0.0107 to 0.0123" in \
+        dem_verdict(result, stage)
 
 
 @pytest.mark.parametrize("offsets, runs, ok", [({2: 0.002}, 1, True),                 # halving agrees

@@ -9,6 +9,7 @@ was never given to the refit, and the stand-in's error must fall to the noise.""
 import json
 
 import numpy as np
+import pytest
 
 from liggghts_sinter import materials
 from liggghts_sinter.loop.calibrate import Model, calibrate, predict, reference_temperature_K, start_values
@@ -116,5 +117,6 @@ def test_dem_stage_wires_the_refit_through_to_the_report(tmp_path, monkeypatch):
     assert abs(m["run_values"]["dH_gb_11"] - dH_true) < 0.02 * dH_true, (m, dH_true)
     t = confirm.dem_tables(r, stage)[0].set_index("curve")
     assert t.loc["all fitted", "rmse_before"] < 0.3 * errors[0] and t.loc["all held-out", "rmse_before"] < 0.005, t
+    assert m["run_rmse"] == pytest.approx(t.loc["all fitted", "rmse_before"]) and m["refit_settled"] is True
     text = "\n".join(confirm.dem_section(r, stage))
     assert "Refit (output space mapping, A71)" in text and "| before | refit 3 |" in text and "| before | run |" in text

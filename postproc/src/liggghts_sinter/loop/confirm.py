@@ -370,8 +370,23 @@ def dem_confirm(result, scale: float, out_dir, seed: int = 4, ranks: int = 1, jo
     stage.runs.sort(key=lambda r: (0 if r.step == "map" else 1 if r.step.startswith("iteration") else
                                    2 if r.step.startswith("refit") else 3 if r.step == "run" else 4, r.step, r.model))
     stage.points = _points(result, stage)
+    _check_refits_settled(result, stage)
     stage.wall_s = time.time() - t_start
     return stage
+
+
+def _check_refits_settled(result, stage) -> None:
+    """The refit's last step settled when the run's fitted DEM RMSE is not above the best step's
+    (each step's is that of the DEM at its starting values, A71): mapping[model]["run_rmse"],
+    ["refit_settled"]."""
+    if not any(m.get("refits") for m in stage.mapping.values()):
+        return
+    table, _ = dem_tables(result, stage)
+    fitted = table[table.curve == "all fitted"].iloc[0]
+    for name, m in stage.mapping.items():
+        if m.get("refits"):
+            m["run_rmse"] = float(fitted.rmse_before if name == "before" else fitted.rmse_after)
+            m["refit_settled"] = bool(m["run_rmse"] <= min(r["dem_rmse"] for r in m["refits"]))
 
 
 def _slug(label: str) -> str:
@@ -416,6 +431,10 @@ def dem_verdict(result, stage) -> str | None:
     line = (f"From DEM runs, {' + '.join(result.chosen)} changes the held-out RMSE by x{ratio:.2f} "
             f"({row.rmse_before:.4f} -> {row.rmse_after:.4f}): "
             + ("confirmed" if ratio <= H_GAIN else f"NOT confirmed by the DEM (the search's acceptance: <= x{H_GAIN:g})"))
+    for name, m in stage.mapping.items():
+        if m.get("refit_settled") is False:
+            line += (f"; the refit of '{name}' did not settle (its last step raised the fitted DEM RMSE from "
+                     f"{min(r['dem_rmse'] for r in m['refits']):.4f} to {m['run_rmse']:.4f}, A71)")
     if stage.halving and not stage.halving["ok"]:
         h = stage.halving
         line += (f"; the DEM runs are not converged in the time scale (halving moves a final rho_rel by {h['change']:.4f}"
@@ -471,10 +490,15 @@ def dem_section(result, stage) -> list[str]:
     refits = [dict(model=k, step=f"refit {n}", **r["values"], **{"DEM RMSE, fitted": r["dem_rmse"]})
               for k, m in stage.mapping.items() for n, r in enumerate(m.get("refits", []), 1)]
     if refits:
-        refits += [dict(model=k, step="run", **m["run_values"], **{"DEM RMSE, fitted": "(table above)"})
+        refits += [dict(model=k, step="run", **m["run_values"],
+                        **{"DEM RMSE, fitted": m.get("run_rmse", float("nan"))})
                    for k, m in stage.mapping.items()]
         L[-1:-1] = ["", "Refit (output space mapping, A71): at each step's values the DEM curves of the fitted curves "
                     "(their RMSE against the data in the last column) correct the reduced model, which is calibrated "
-                    "again on the data; the last row's values are those of the table above:", "",
+                    "again on the data; the last row's values are those of the table above (settled when its RMSE "
+                    "is not above the best step's):", "",
                     md_table(pd.DataFrame(refits))]
+        L[-1:-1] = [f"The refit of '{k}' did not settle: its last step raised the fitted DEM RMSE from "
+                    f"{min(r['dem_rmse'] for r in m['refits']):.4f} to {m['run_rmse']:.4f}." for k, m in stage.mapping.items()
+                    if m.get("refit_settled") is False] or []
     return L
