@@ -192,7 +192,9 @@ def test_loop_without_a_liggghts_binary_stops_before_the_search(tmp_path, capsys
 @pytest.mark.parametrize("args, words", [(["--dem-confirm", "-0.1"], "--dem-confirm must be >= 0"),
                                          (["--dem-jobs", "0"], "--dem-jobs must be >= 1"),
                                          (["--dem-iterations", "0"], "--dem-iterations must be >= 1"),
-                                         (["--dem-refit", "-1"], "--dem-refit must be >= 0")])
+                                         (["--dem-refit", "-1"], "--dem-refit must be >= 0"),
+                                         (["--dem-adapt", "-0.4"], "--dem-adapt must be >= 0"),
+                                         (["--dem-time-scale", "0"], "--dem-time-scale must be > 0")])
 def test_loop_dem_options_out_of_range(tmp_path, capsys, args, words):
     assert cli(["loop", str(ALUMINA_DS), "--out", str(tmp_path / "o")] + args) == 2
     err = capsys.readouterr().err.strip().splitlines()
