@@ -143,6 +143,7 @@ class Case:
     variables: dict = field(default_factory=dict)
     files: dict = field(default_factory=dict)    # written into the run folder first
     writer: str = ""                 # restart: the pair_style line of the run that writes it
+    keep: float = 1.0                # restart: the share of restart.bin kept (< 1: a file cut short)
 
     def script(self) -> str:
         text = {"contact": contact_input, "press": press_input, "restart": restart_reader}[self.base]()
@@ -230,6 +231,12 @@ def _fixed_cases() -> list[Case]:
              writer="pair_style gran model hertz tangential history"),
         Case("restart-other-history-layout", "restart", words=("different contact history model",),
              writer="pair_style gran model sinter tangential no_history"),
+        # a restart file cut short (a run killed while writing it): one ERROR, no endless unpacking
+        # of stale memory (cmake/patches/0006)
+        Case("restart-cut-short", "restart", words=("Unexpected end of restart file", "cut short"),
+             writer="pair_style gran model sinter tangential history", keep=0.5),
+        Case("restart-cut-short-2-ranks", "restart", words=("Unexpected end of restart file",), nprocs=2,
+             writer="pair_style gran model sinter tangential history", keep=0.9),
     ]
 
 

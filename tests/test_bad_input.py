@@ -17,6 +17,9 @@ def test_one_error_line_naming_the_defect(tmp_path, case):
         (tmp_path / name).write_text(text)
     if case.writer:
         run_liggghts(restart_writer(case.writer), tmp_path)
+        if case.keep < 1.0:
+            data = (tmp_path / "restart.bin").read_bytes()
+            (tmp_path / "restart.bin").write_bytes(data[:int(case.keep * len(data))])
     run = run_liggghts(case.script(), tmp_path, nprocs=case.nprocs, variables=case.variables,
                        expect_fail=True, timeout=120)
     errors = run.error_lines()
