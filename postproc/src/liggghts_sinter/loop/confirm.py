@@ -418,6 +418,13 @@ def dem_tables(result, stage) -> tuple[pd.DataFrame, pd.DataFrame]:
     return table, runs
 
 
+def _unsettled_refits(stage) -> list[str]:
+    """A sentence per model whose refit did not settle (:func:`_check_refits_settled`)."""
+    return [f"The refit of '{name}' did not settle (its last step raised the fitted DEM RMSE from "
+            f"{min(r['dem_rmse'] for r in m['refits']):.4f} to {m['run_rmse']:.4f})"
+            for name, m in stage.mapping.items() if m.get("refit_settled") is False]
+
+
 def dem_verdict(result, stage) -> str | None:
     """One line: does the DEM confirm the chosen effect on the held-out curves (its RMSE falls to
     <= H_GAIN of the baseline's, the search's acceptance, A62), and is it converged in the time
@@ -431,10 +438,8 @@ def dem_verdict(result, stage) -> str | None:
     line = (f"From DEM runs, {' + '.join(result.chosen)} changes the held-out RMSE by x{ratio:.2f} "
             f"({row.rmse_before:.4f} -> {row.rmse_after:.4f}): "
             + ("confirmed" if ratio <= H_GAIN else f"NOT confirmed by the DEM (the search's acceptance: <= x{H_GAIN:g})"))
-    for name, m in stage.mapping.items():
-        if m.get("refit_settled") is False:
-            line += (f"; the refit of '{name}' did not settle (its last step raised the fitted DEM RMSE from "
-                     f"{min(r['dem_rmse'] for r in m['refits']):.4f} to {m['run_rmse']:.4f}, A71)")
+    for message in _unsettled_refits(stage):
+        line += f"; {message[0].lower()}{message[1:]} (A71)"
     if stage.halving and not stage.halving["ok"]:
         h = stage.halving
         line += (f"; the DEM runs are not converged in the time scale (halving moves a final rho_rel by {h['change']:.4f}"
@@ -456,11 +461,12 @@ def dem_section(result, stage) -> list[str]:
                           "mapped": m["rmse_mapped"], "at bound": "yes" if m["at_bound"] else "-"}
                          for k, m in stage.mapping.items()])
     worst = float(runs[~runs.step.isin(["halving", "quarter"])].max_ke_el.max())
-    rate = float(st.get("adapt_rate", 0.0))
+    from .dem import ADAPT_MAX_COLD_FACTOR, ADAPT_MAX_FACTOR, COLD_FACTOR
+    rate, ts = float(st.get("adapt_rate", 0.0)), st["time_scale"]
     scales = (f"time scale adapting to a strain rate of {rate:g} 1/s of simulated time (A70), at least "
-              f"{st['time_scale']:g} hot / {10 * st['time_scale']:g} cold, at most {15 * st['time_scale']:g} / "
-              f"{100 * st['time_scale']:g}" if rate > 0 else
-              f"time scale {st['time_scale']:g} hot / {10 * st['time_scale']:g} cold (pressureless curves heated "
+              f"{ts:g} hot / {COLD_FACTOR * ts:g} cold, at most {ADAPT_MAX_FACTOR * ts:g} / "
+              f"{ADAPT_MAX_COLD_FACTOR * ts:g}" if rate > 0 else
+              f"time scale {ts:g} hot / {COLD_FACTOR * ts:g} cold (pressureless curves heated "
               f"faster than {REFERENCE_RATE:g} K/min: × {REFERENCE_RATE:g}/rate)")
     L = ["## Before / after from DEM runs", "",
          f"Every number of this table comes from DEM runs (A68): a reduced specimen (scale {st['scale']}, seed "
@@ -498,7 +504,5 @@ def dem_section(result, stage) -> list[str]:
                     "again on the data; the last row's values are those of the table above (settled when its RMSE "
                     "is not above the best step's):", "",
                     md_table(pd.DataFrame(refits))]
-        L[-1:-1] = [f"The refit of '{k}' did not settle: its last step raised the fitted DEM RMSE from "
-                    f"{min(r['dem_rmse'] for r in m['refits']):.4f} to {m['run_rmse']:.4f}." for k, m in stage.mapping.items()
-                    if m.get("refit_settled") is False] or []
+        L[-1:-1] = [f"{message}." for message in _unsettled_refits(stage)]
     return L

@@ -44,6 +44,9 @@ KE_EL_SKIP = 0.05
 # the specimen's radii are at room temperature (its data file, fix sinter/temperature reference
 # 20 degC); a schedule must start near it, or the first step expands every particle at once
 START_MAX_C = 50.0
+# in.schedule's scales as multiples of time_scale (its defaults, as in.cycle's): the cold pieces and
+# the adaptive ceilings where contacts sinter / where none does (A70)
+COLD_FACTOR, ADAPT_MAX_FACTOR, ADAPT_MAX_COLD_FACTOR = 10.0, 15.0, 100.0
 GREEN_TOLERANCE = 0.01         # a given green_density must match an existing specimen's this well
 
 
@@ -197,11 +200,12 @@ def adapt_variables(adapt: dict | None, time_scale: float) -> dict:
         raise ValueError(f"adapt rate must be >= 0 [1/s], got {adapt.get('rate')!r}")
     if rate == 0.0:
         return {}
-    smax = float(adapt.get("max", 15.0 * time_scale))
-    smax_cold = float(adapt.get("max_cold", max(100.0 * time_scale, smax)))
+    smax = float(adapt.get("max", ADAPT_MAX_FACTOR * time_scale))
+    smax_cold = float(adapt.get("max_cold", max(ADAPT_MAX_COLD_FACTOR * time_scale, smax)))
     band = float(adapt.get("servo_band", 0.05))
-    if not smax >= 10.0 * time_scale:     # fix sinter/temperature: at least every piece's built scale
-        raise ValueError(f"adapt max {smax:g} must be >= the cold time scale {10.0 * time_scale:g} (10 x time_scale)")
+    if not smax >= COLD_FACTOR * time_scale:     # fix sinter/temperature: at least every piece's built scale
+        raise ValueError(f"adapt max {smax:g} must be >= the cold time scale {COLD_FACTOR * time_scale:g} "
+                         f"({COLD_FACTOR:g} x time_scale)")
     if not smax_cold >= smax:
         raise ValueError(f"adapt max_cold {smax_cold:g} must be >= max {smax:g}")
     if not 0.0 < band <= 1.0:
