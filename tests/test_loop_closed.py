@@ -140,7 +140,7 @@ def test_dem_stage_carries_the_reduced_calibration_over_to_dem(tmp_path):
     ds = load_dataset(data / "dataset.toml")
     r = run_loop(ds, fit=["50"], validate=["100"], max_effects=0, max_nfev=60, log=lambda s: None)
     stage = dem_confirm(r, 0.1, tmp_path / "out", time_scale=ts, adapt_rate=0.0, halving=False, liggghts=liggghts_binary(),
-                        iterations=1, refits=1, log=lambda s: None)
+                        iterations=1, refits=1, seeds=1, log=lambda s: None)
     table, runs = dem_tables(r, stage)
     t = table.set_index("curve")
     (unmapped,) = [x for x in stage.runs if x.step == "map"]

@@ -1,6 +1,8 @@
 """The loop's inputs and statistics without a forward model: the strict measured-curve reader and
 the dataset description (one ERROR naming file and line), the measurement effects against an
 independent derivation, and the residual diagnostics on series of known statistics."""
+from pathlib import Path
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -193,6 +195,7 @@ def test_loop_without_a_liggghts_binary_stops_before_the_search(tmp_path, capsys
                                          (["--dem-jobs", "0"], "--dem-jobs must be >= 1"),
                                          (["--dem-iterations", "0"], "--dem-iterations must be >= 1"),
                                          (["--dem-refit", "-1"], "--dem-refit must be >= 0"),
+                                         (["--dem-seeds", "0"], "--dem-seeds must be >= 1"),
                                          (["--dem-adapt", "-0.4"], "--dem-adapt must be >= 0"),
                                          (["--dem-time-scale", "0"], "--dem-time-scale must be > 0")])
 def test_loop_dem_options_out_of_range(tmp_path, capsys, args, words):
@@ -251,7 +254,7 @@ def test_space_mapping_iterations_approach_the_fixed_point(monkeypatch, tmp_path
                              baseline=fit, final=fit, chosen=[], points=points)
     for iterations, shifts in ((1, [-0.7]), (3, [-0.7, -0.35, -0.525])):
         stage = confirm.dem_confirm(result, 0.1, tmp_path, iterations=iterations, refits=0, halving=False,
-                                    log=lambda *a: None)
+                                    seeds=1, log=lambda *a: None)
         got = [it["shift"] for it in stage.mapping["before"]["iterations"]]
         np.testing.assert_allclose(got, shifts, atol=0.01)
         assert stage.mapping["before"]["shift"] == pytest.approx(shifts[-1], abs=0.01)
@@ -283,6 +286,93 @@ def test_dem_verdict_judges_the_effect_on_held_out_dem_runs():
                                "refit_settled": False}}
     assert "the refit of 'after' did not settle (its last step raised the fitted DEM RMSE from 0.0107 to 0.0123" in \
         dem_verdict(result, stage)
+
+
+def _replica_stage(after_offsets):
+    """A stage of hand-made run-step curves: fitted curve a, held-out b (measured 0.6, 0.8); the
+    baseline's DEM 0.04 above the data on every replica, the final model's by after_offsets[k]."""
+    from types import SimpleNamespace
+    from liggghts_sinter.loop.confirm import DemRun, DemStage, _points
+    pts = pd.DataFrame({"curve": ["a", "a", "b", "b"], "role": ["fitted", "fitted", "held-out", "held-out"],
+                        "time_s": [0.0, 1.0, 0.0, 1.0], "measured": [0.6, 0.8, 0.6, 0.8]})
+    result = SimpleNamespace(chosen=["grain_growth"], validate_labels=["b"], fit_labels=["a"], points=pts)
+    curve = lambda off: pd.DataFrame({"time_s": [0.0, 1.0], "relative_density": [0.6 + off, 0.8 + off]})  # noqa: E731
+    runs = [DemRun(model, "run", label, role, curve(off), 0.0, 1.0, 0.6, 10, k)
+            for k, a in enumerate(after_offsets) for model, off in (("before", 0.04), ("after", a))
+            for label, role in (("a", "fitted"), ("b", "held-out"))]
+    mapped = dict(shift=0.0, green_shift=0.0, offset=0.0, phi=0.6, rmse_unmapped=0.0, rmse_mapped=0.0, at_bound=False)
+    stage = DemStage(points=pd.DataFrame(), mapping={"before": dict(mapped), "after": dict(mapped)}, runs=runs,
+                     settings=dict(scale=0.1, seed=4, ranks=1, jobs=2, time_scale=1000.0, adapt_rate=0.4, f=1.0,
+                                   seeds=len(after_offsets)))
+    stage.points = _points(result, stage)
+    return result, stage
+
+
+def test_replica_specimens_are_averaged_and_must_agree():
+    """A72 by hand: three specimens whose final-model curves lie 0.05 / 0.01 / 0.03 above the data
+    (the baseline's 0.04). The refit calibrated on the first, so the numbers are the fresh two's:
+    their mean curve is 0.02 above, held-out ratio x0.50, each x0.25 / x0.75, both <= 0.8:
+    confirmed (the first's own x1.25 is listed, not judged). With 0.01 / 0.01 / 0.05 the fresh
+    mean is 0.03 above (x0.75) but the third's own ratio is x1.25: undecided."""
+    from liggghts_sinter.loop import confirm
+    result, stage = _replica_stage([0.05, 0.01, 0.03])
+    assert confirm.judged_replicas(stage) == [1, 2]
+    np.testing.assert_allclose(stage.points.after_dem - stage.points.measured, 0.02, atol=1e-12)
+    np.testing.assert_allclose(stage.points.before_dem - stage.points.measured, 0.04, atol=1e-12)
+    reps = confirm.replica_table(result, stage)
+    np.testing.assert_allclose(reps.held_out_ratio, [1.25, 0.25, 0.75], atol=1e-12)
+    assert list(reps.seed) == ["4", "14", "24"] and list(reps.specimen) == ["the refit's", "fresh", "fresh"]
+    line = confirm.dem_verdict(result, stage)
+    assert "x0.50 (0.0400 -> 0.0200, the mean curves of 2 specimen(s) the refit did not see; each alone x0.25 / x0.75): " \
+           "confirmed." in line, line
+    result, stage = _replica_stage([0.01, 0.01, 0.05])
+    line = confirm.dem_verdict(result, stage)
+    assert "x0.75 (0.0400 -> 0.0300, the mean curves of 2 specimen(s) the refit did not see; each alone x0.25 / x1.25): " \
+           "undecided" in line, line
+    text = "\n".join(confirm.dem_section(result, stage))
+    # the final rho_rel between specimens: the same for the baseline, 0.05 - 0.01 apart for the final model
+    assert "Replica specimens (A72)" in text and "seeds 4, 14, 24" in text and "by 0.0000–0.0400 (by curve" in text, text
+    result, stage = _replica_stage([0.01])                     # one specimen: judged on it, as before A72
+    assert confirm.judged_replicas(stage) == [0] and "specimen(s)" not in confirm.dem_verdict(result, stage)
+
+
+def test_dem_stage_runs_every_curve_on_each_replica_specimen(monkeypatch, tmp_path):
+    """seeds N: the run step on N specimens at the run's packing fraction, seeds 4, 14, ... (the
+    refit's first), the halving run on the refit's; seeds 0 is refused."""
+    from types import SimpleNamespace
+    from liggghts_sinter.loop import confirm
+    from liggghts_sinter.loop.calibrate import predict, start_values
+    import liggghts_sinter.specimen.generator as generator
+    ds = load_dataset(ALUMINA_DS)
+    curves = ds.curves[:2]
+    made = []
+
+    def fake_specimen(folder, dataset, powder, phi, scale, seed, liggghts):
+        made.append((Path(folder).name, seed, phi))
+        return Path(folder)
+
+    def fake_dem(curve, material, values, effects, specimen, out, powder, time_scale, adapt_rate, liggghts, ranks):
+        return predict(curve, ds.system(), values, effects)[["time_s", "relative_density"]], 0.0, 0.0, 0
+
+    monkeypatch.setattr(confirm, "_run_dem", fake_dem)
+    monkeypatch.setattr(confirm, "_specimen", fake_specimen)
+    monkeypatch.setattr(generator, "liggghts_binary", lambda *a, **k: tmp_path)
+    fit = SimpleNamespace(values=start_values(ds, 1500.0), effects=lambda: {})
+    points = pd.concat([pd.DataFrame({"curve": c.label, "time_s": c.data.time_s, "measured": 0.7, "role": role})
+                        for c, role in zip(curves, ("fitted", "held-out"))], ignore_index=True)
+    result = SimpleNamespace(dataset=ds, fit_labels=[curves[0].label], validate_labels=[curves[1].label],
+                             baseline=fit, final=fit, chosen=[], points=points)
+    stage = confirm.dem_confirm(result, 0.1, tmp_path, iterations=1, refits=0, seeds=3, log=lambda *a: None)
+    run_phi = stage.mapping["before"]["phi"]
+    assert [m for m in made if "replica" in m[0]] == [("specimen_replica1", 14, run_phi), ("specimen_replica2", 24, run_phi)]
+    assert all(seed == 4 for name, seed, _ in made if "replica" not in name)
+    runs = [(r.step, r.replica, r.curve) for r in stage.runs if r.step == "run"]
+    assert sorted(runs) == sorted(("run", k, c.label) for k in range(3) for c in curves)
+    assert [r.replica for r in stage.runs if r.step == "halving"] == [0]
+    assert stage.settings["replica_seeds"] == {"before": [4, 14, 24]}
+    assert confirm._seed_of("d/specimen_replica1_seed15", 14) == 15 and confirm._seed_of("d/specimen_replica1", 14) == 14
+    with pytest.raises(ValueError, match="seeds .* must be an integer >= 1"):
+        confirm.dem_confirm(result, 0.1, tmp_path, seeds=0, log=lambda *a: None)
 
 
 @pytest.mark.parametrize("offsets, runs, ok", [({2: 0.002}, 1, True),                 # halving agrees
@@ -317,7 +407,7 @@ def test_halving_check_takes_a_quarter_when_the_halved_run_fails(monkeypatch, tm
                         for c, role in zip(curves, ("fitted", "held-out"))], ignore_index=True)
     result = SimpleNamespace(dataset=ds, fit_labels=[curves[0].label], validate_labels=[curves[1].label],
                              baseline=fit, final=fit, chosen=[], points=points)
-    stage = confirm.dem_confirm(result, 0.1, tmp_path, iterations=1, refits=0, log=lambda *a: None)
+    stage = confirm.dem_confirm(result, 0.1, tmp_path, iterations=1, refits=0, seeds=1, log=lambda *a: None)
     assert sorted(k for k in seen if k > 1) == [2, 4][:runs]
     h = stage.halving
     assert h["change"] == pytest.approx(offsets[2], abs=1e-12) and h["ok"] is ok

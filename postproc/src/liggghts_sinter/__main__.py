@@ -349,7 +349,7 @@ def _loop_arguments(p: argparse.ArgumentParser) -> None:
                         "mapping (A68); 0: no DEM stage, the report's numbers are then the reduced model's (minutes "
                         "instead of seconds: the DEM stage takes about 8 min for three alumina curves on 2 cores)")
     p.add_argument("--dem-jobs", type=int, default=2, help="DEM runs at a time (default 2, one core each)")
-    from .loop.confirm import DEM_ADAPT_RATE, DEM_ITERATIONS, DEM_REFITS, DEM_TIME_SCALE
+    from .loop.confirm import DEM_ADAPT_RATE, DEM_ITERATIONS, DEM_REFITS, DEM_SEEDS, DEM_TIME_SCALE
     p.add_argument("--dem-time-scale", type=float, default=DEM_TIME_SCALE,
                    help=f"least hot time scale of the DEM runs (default {DEM_TIME_SCALE:g}; cold 10x; adapting up to 15x / 100x; "
                         "with --dem-adapt 0 the fixed hot scale)")
@@ -362,6 +362,9 @@ def _loop_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--dem-refit", type=int, default=DEM_REFITS, metavar="N",
                    help=f"defect-correction steps after the mapping (default {DEM_REFITS}; each runs the DEM on the fitted curves, "
                         "corrects the reduced model by the DEM curve and calibrates it again on the data, A71)")
+    p.add_argument("--dem-seeds", type=int, default=DEM_SEEDS, metavar="N",
+                   help=f"specimens of the DEM stage's final runs (default {DEM_SEEDS}: the refit's and N-1 more seeds; the "
+                        "report's DEM curves are their mean and its verdict needs every specimen to agree, A72)")
     p.add_argument("--liggghts", metavar="PATH", help="LIGGGHTS binary of the DEM stage (default: env LIGGGHTS_BIN, "
                                                       "else liggghts on PATH)")
 
@@ -380,6 +383,8 @@ def _loop(args) -> int:
             raise ValueError(f"--dem-iterations must be >= 1, got {args.dem_iterations}")
         if args.dem_refit < 0:
             raise ValueError(f"--dem-refit must be >= 0, got {args.dem_refit}")
+        if args.dem_seeds < 1:
+            raise ValueError(f"--dem-seeds must be >= 1, got {args.dem_seeds}")
         if not args.dem_time_scale > 0:
             raise ValueError(f"--dem-time-scale must be > 0, got {args.dem_time_scale}")
         if not args.dem_adapt >= 0:
@@ -400,7 +405,7 @@ def _loop(args) -> int:
             try:
                 stage = dem_confirm(res, args.dem_confirm, args.out, jobs=args.dem_jobs, liggghts=args.liggghts,
                                     time_scale=args.dem_time_scale, adapt_rate=args.dem_adapt, iterations=args.dem_iterations,
-                                    refits=args.dem_refit)
+                                    refits=args.dem_refit, seeds=args.dem_seeds)
             except (ValueError, RuntimeError) as exc:    # the search's report stays, marked, then the error
                 write_report(res, args.out, ["## DEM stage failed", "", f"`{exc}`", "",
                                              "The numbers of this report are the reduced model's."])

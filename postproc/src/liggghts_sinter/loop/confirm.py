@@ -15,7 +15,9 @@ DEM specimen does. So the calibrated values are carried over to DEM by an input 
 2. *run*: DEM with the mapped values on every fitted and held-out curve: the before/after table
    of the report. The specimen is the map step's (φ = the fit's green density) unless the DEM
    curves started farther than OFFSET_TOLERANCE from the green density (a pressed curve: the
-   loading ramp compacts the specimen); then one generated at φ − that offset.
+   loading ramp compacts the specimen); then one generated at φ − that offset. With ``seeds`` N > 1
+   the run step is repeated on N − 1 further specimens of the same φ (seeds + REPLICA_SEED_STEP·k):
+   the report's DEM curves are their mean, and the verdict asks every specimen to agree (A72).
 Each DEM run starts at room temperature: a curve that starts hot is preceded by a heating ramp
 from 20 °C at its first heating rate, a pressed curve by a 5-min loading ramp at 20 °C (as in.cycle),
 and the DEM curve is compared at the data's times after that prelude. A pressureless DEM specimen
@@ -56,7 +58,7 @@ from .measurement import apply_measurement
 from .schedule import Schedule
 
 __all__ = ["dem_powder", "dem_schedule", "dem_confirm", "dem_verdict", "DemStage", "ROOM_C", "DEM_TIME_SCALE", "DEM_ADAPT_RATE",
-           "DEM_ITERATIONS", "DEM_REFITS"]
+           "DEM_ITERATIONS", "DEM_REFITS", "DEM_SEEDS"]
 
 ROOM_C = 20.0              # the DEM specimen's radii are at room temperature
 LOADING_S = 300.0          # pressed schedules: the load ramps up at room temperature in 5 min (in.cycle's loading)
@@ -70,6 +72,8 @@ TABLE1_SKIN_M = 5e-7
 SHIFT_BOUND = 4.0          # |s| of the mapping in decades of delta D0gb
 DEM_ITERATIONS = 1         # space-mapping extractions (A68): the first gives the refit its start
 DEM_REFITS = 3             # defect-correction steps after the mapping (A71): they carry the DEM's curve shape over
+DEM_SEEDS = 3              # specimens of the run step (A72): the verdict needs agreement beyond one packing's scatter
+REPLICA_SEED_STEP = 10     # seed offset between replica specimens (_specimen tries the next seeds when one fails)
                            # (the paper's case: dH_gb,12 84 -> 280 kJ/mol), converged on the adaptive time scale (A70)
 GREEN_SHIFT_BOUND = 0.05   # |shift| of the reduced model's green density in the mapping
 OFFSET_TOLERANCE = 0.005   # a DEM curve starting farther from the fit's green density gets a specimen at phi - offset
@@ -135,6 +139,7 @@ class DemRun:
     wall_s: float
     phi: float
     steps: int = 0
+    replica: int = 0           # the run step's specimen: 0 the refit's, k > 0 seed + REPLICA_SEED_STEP k (A72)
 
 
 @dataclass
@@ -210,6 +215,13 @@ def _specimen(folder, dataset, powder, phi, scale, seed, liggghts) -> Path:
     raise RuntimeError(f"no DEM specimen at phi {phi:.4f} passed its checks ({'; '.join(failed)}; {folder}/checks.json)")
 
 
+def _seed_of(folder, seed: int) -> int:
+    """The seed of a specimen :func:`_specimen` made asking for ``seed``: a later one when that
+    failed its checks (the folder's ``_seedN`` suffix)."""
+    name = Path(folder).name
+    return int(name.rsplit("_seed", 1)[1]) if "_seed" in name and name.rsplit("_seed", 1)[1].isdigit() else seed
+
+
 def _map_shift(dataset, curves, dem_curves, values, effects, key) -> dict:
     """The shift s of ``key`` (and, beside it, of the green density) that makes the reduced model
     reproduce the DEM curves: bounded least squares; the RMSE before and after it."""
@@ -242,11 +254,12 @@ def _map_shift(dataset, curves, dem_curves, values, effects, key) -> dict:
 
 def dem_confirm(result, scale: float, out_dir, seed: int = 4, ranks: int = 1, jobs: int = 2,
                 time_scale: float = DEM_TIME_SCALE, adapt_rate: float = DEM_ADAPT_RATE, liggghts=None, halving: bool = True,
-                iterations: int = DEM_ITERATIONS, refits: int = DEM_REFITS, log=print) -> DemStage:
+                iterations: int = DEM_ITERATIONS, refits: int = DEM_REFITS, seeds: int = DEM_SEEDS,
+                log=print) -> DemStage:
     """The DEM stage of a loop result (see the module): map, then run every curve, for the
     baseline and (when an effect was found) the final fit. ``jobs`` DEM runs at a time.
     ``refits``: defect-correction steps after the mapping (:mod:`.refit`, A71), each one DEM run
-    per fitted curve and model."""
+    per fitted curve and model. ``seeds``: specimens of the run step (A72), the first the refit's."""
     from .refit import refit_step
     from ..specimen.generator import liggghts_binary
     from .dem import HALVING_TOLERANCE
@@ -263,9 +276,11 @@ def dem_confirm(result, scale: float, out_dir, seed: int = 4, ranks: int = 1, jo
         raise ValueError(f"the DEM stage's time_scale must be > 0, got {time_scale!r}")
     if not adapt_rate >= 0:
         raise ValueError(f"the DEM stage's adapt_rate must be >= 0 [1/s] (0: fixed time scales), got {adapt_rate!r}")
+    if int(seeds) != seeds or seeds < 1:
+        raise ValueError(f"the DEM stage's seeds (specimens of the run step) must be an integer >= 1, got {seeds!r}")
     stage = DemStage(points=pd.DataFrame(), mapping={}, settings=dict(scale=scale, seed=seed, ranks=ranks, jobs=jobs,
                                                                         time_scale=time_scale, adapt_rate=adapt_rate,
-                                                                        f=powder["f"]))
+                                                                        f=powder["f"], seeds=int(seeds)))
 
     def batch(tasks: list[dict]) -> None:
         """Run the tasks ``jobs`` at a time (the longest first) and append their DemRuns."""
@@ -275,13 +290,15 @@ def dem_confirm(result, scale: float, out_dir, seed: int = 4, ranks: int = 1, jo
         order = sorted(tasks, key=lambda t: (t["time_scale"], t["adapt_rate"]))      # the longest first
         with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
             for t, (df, ke, wall, steps) in zip(order, pool.map(one, order)):
-                stage.runs.append(DemRun(t["model"], t["step"], t["curve"].label, t["role"], df, ke, wall, t["phi"], steps))
+                stage.runs.append(DemRun(t["model"], t["step"], t["curve"].label, t["role"], df, ke, wall, t["phi"], steps,
+                                         t["replica"]))
 
-    def task(model, step, curve, role, fit_values, fit, specimen, refine=1, phi=None):
-        """One DEM run; ``refine`` k: every time scale bound and the adaptive rate / k (A19, A70)."""
-        return dict(model=model, step=step, curve=curve, role=role, values=fit_values,
+    def task(model, step, curve, role, fit_values, fit, specimen, refine=1, phi=None, replica=0):
+        """One DEM run; ``refine`` k: every time scale bound and the adaptive rate / k (A19, A70);
+        ``replica`` k > 0: on the k-th further specimen (A72)."""
+        return dict(model=model, step=step, curve=curve, role=role, values=fit_values, replica=replica,
                     effects=effects_of(fit_values, fit.effects()),   # the effect parameters of these values
-                    specimen=specimen, out=out / model / f"{step}_{_slug(curve.label)}",
+                    specimen=specimen, out=out / model / (f"{step}_{_slug(curve.label)}" + (f"_replica{replica}" if replica else "")),
                     time_scale=time_scale / refine, adapt_rate=adapt_rate / refine,
                     phi=float(fit.values.get("green_density", ds.green_density)) if phi is None else phi)
 
@@ -343,7 +360,12 @@ def dem_confirm(result, scale: float, out_dir, seed: int = 4, ranks: int = 1, jo
     for name, fit in fits.items():
         shown = stage.mapping[name]["refits"][-1]["values"] if stage.mapping[name].get("refits") else (f"dH_gb_{ds.pair}", key)
         stage.mapping[name]["run_values"] = {k: float(mapped[name][k]) for k in shown if k in mapped[name]}
-        tasks += [task(name, "run", c, role, mapped[name], fit, specs[name], phi=stage.mapping[name]["phi"])
+        replicas = [specs[name]] + [_specimen(out / name / f"specimen_replica{k}", ds, powder, stage.mapping[name]["phi"],
+                                              scale, seed + REPLICA_SEED_STEP * k, liggghts) for k in range(1, int(seeds))]
+        stage.settings.setdefault("replica_seeds", {})[name] = [_seed_of(p, seed + REPLICA_SEED_STEP * k)
+                                                               for k, p in enumerate(replicas)]
+        tasks += [task(name, "run", c, role, mapped[name], fit, spec, phi=stage.mapping[name]["phi"], replica=k)
+                  for k, spec in enumerate(replicas)
                   for c, role in [(c, "fitted") for c in fit_curves] + [(c, "held-out") for c in val_curves]]
         if halving and name == list(fits)[-1]:
             tasks.append(task(name, "halving", fit_curves[0], "fitted", mapped[name], fit, specs[name], refine=2,
@@ -356,7 +378,7 @@ def dem_confirm(result, scale: float, out_dir, seed: int = 4, ranks: int = 1, jo
         # rho_rel scatters by up to ~0.01 between runs (a late pore closing or not, A68), so the run is
         # converged when either refinement agrees with it, not converged when neither does
         h = half[0]
-        full = next(r for r in stage.runs if r.model == h.model and r.step == "run" and r.curve == h.curve)
+        full = next(r for r in stage.runs if r.model == h.model and r.step == "run" and r.curve == h.curve and r.replica == 0)
         final = lambda r: float(r.curve_df.relative_density.iloc[-1])   # noqa: E731
         change = abs(final(h) - final(full))
         stage.halving = dict(model=h.model, curve=h.curve, change=change, quarter_change=None, ok=change < HALVING_TOLERANCE)
@@ -368,7 +390,7 @@ def dem_confirm(result, scale: float, out_dir, seed: int = 4, ranks: int = 1, jo
             quarter = abs(final(stage.runs[-1]) - final(full))
             stage.halving.update(quarter_change=quarter, ok=quarter < HALVING_TOLERANCE)
     stage.runs.sort(key=lambda r: (0 if r.step == "map" else 1 if r.step.startswith("iteration") else
-                                   2 if r.step.startswith("refit") else 3 if r.step == "run" else 4, r.step, r.model))
+                                   2 if r.step.startswith("refit") else 3 if r.step == "run" else 4, r.step, r.replica, r.model))
     stage.points = _points(result, stage)
     _check_refits_settled(result, stage)
     stage.wall_s = time.time() - t_start
@@ -376,16 +398,16 @@ def dem_confirm(result, scale: float, out_dir, seed: int = 4, ranks: int = 1, jo
 
 
 def _check_refits_settled(result, stage) -> None:
-    """The refit's last step settled when the run's fitted DEM RMSE is not above the best step's
-    (each step's is that of the DEM at its starting values, A71): mapping[model]["run_rmse"],
-    ["refit_settled"]."""
+    """The refit's last step settled when the run's fitted DEM RMSE on the refit's specimen
+    (replica 0) is not above the best step's (each step's is that of the DEM at its starting
+    values, A71): mapping[model]["run_rmse"], ["refit_settled"]."""
     if not any(m.get("refits") for m in stage.mapping.values()):
         return
-    table, _ = dem_tables(result, stage)
-    fitted = table[table.curve == "all fitted"].iloc[0]
+    table = replica_table(result, stage)
+    first = table[table.replica == 0].iloc[0]
     for name, m in stage.mapping.items():
         if m.get("refits"):
-            m["run_rmse"] = float(fitted.rmse_before if name == "before" else fitted.rmse_after)
+            m["run_rmse"] = float(first.fitted_before if name == "before" else first.fitted_after)
             m["refit_settled"] = bool(m["run_rmse"] <= min(r["dem_rmse"] for r in m["refits"]))
 
 
@@ -393,17 +415,55 @@ def _slug(label: str) -> str:
     return "".join(ch if ch.isalnum() else "_" for ch in label)
 
 
-def _points(result, stage) -> pd.DataFrame:
-    """Every point of the fitted and held-out curves: measured, reduced before/after, DEM before/after."""
-    pts = result.points.copy()
-    for name in ("before", "after"):
-        runs = {r.curve: r for r in stage.runs if r.step == "run" and r.model == (name if name in stage.mapping else "before")}
-        col = np.full(len(pts), np.nan)
-        for label, r in runs.items():
+def judged_replicas(stage) -> list[int]:
+    """The replica specimens the report's DEM numbers come from (A72): the fresh ones (k > 0),
+    which the refit did not see; the refit's (0) only when there is no other."""
+    reps = sorted({r.replica for r in stage.runs if r.step == "run"})
+    return [k for k in reps if k > 0] or reps[:1]
+
+
+def _dem_column(result, stage, name, replicas=None) -> np.ndarray:
+    """The model's run-step DEM curves at every point of ``result.points``: the mean over
+    ``replicas`` (default :func:`judged_replicas`, A72); NaN where a curve has no run."""
+    pts = result.points
+    model = name if name in stage.mapping else "before"
+    replicas = judged_replicas(stage) if replicas is None else list(replicas)
+    col = np.full(len(pts), np.nan)
+    for label in pts.curve.unique():
+        runs = [r for r in stage.runs if r.step == "run" and r.model == model and r.curve == label and r.replica in replicas]
+        if runs:
             sel = (pts.curve == label).to_numpy()
-            col[sel] = np.interp(pts.time_s[sel], r.curve_df.time_s, r.curve_df.relative_density)
-        pts[f"{name}_dem"] = col
-    return pts
+            col[sel] = np.mean([np.interp(pts.time_s[sel], r.curve_df.time_s, r.curve_df.relative_density)
+                                for r in runs], axis=0)
+    return col
+
+
+def _points(result, stage) -> pd.DataFrame:
+    """Every point of the fitted and held-out curves: measured, reduced before/after, DEM
+    before/after (the mean over the judged replica specimens, A72)."""
+    return result.points.assign(before_dem=_dem_column(result, stage, "before"),
+                                after_dem=_dem_column(result, stage, "after"))
+
+
+def replica_table(result, stage) -> pd.DataFrame:
+    """Per replica specimen of the run step (A72): its seed, whether the refit ran on it, the DEM
+    RMSE against the data before / after on the fitted and the held-out points, and the held-out
+    ratio after / before."""
+    pts = result.points
+    rms = lambda x: float(np.sqrt(np.nanmean(x ** 2))) if np.isfinite(x).any() else float("nan")   # noqa: E731
+    made = stage.settings.get("replica_seeds", {})          # model -> the seed of each replica's specimen
+    rows = []
+    for k in sorted({r.replica for r in stage.runs if r.step == "run"}):
+        seeds = sorted({m[k] for m in made.values() if k < len(m)}) or [stage.settings.get("seed", 0) + REPLICA_SEED_STEP * k]
+        row = {"replica": k, "seed": " / ".join(str(x) for x in seeds),
+               "specimen": "the refit's" if k == 0 else "fresh"}
+        for name in ("before", "after"):
+            res = _dem_column(result, stage, name, [k]) - pts.measured.to_numpy()
+            for role, key in (("fitted", "fitted"), ("held-out", "held_out")):
+                row[f"{key}_{name}"] = rms(res[(pts.role == role).to_numpy()])
+        row["held_out_ratio"] = row["held_out_after"] / row["held_out_before"]
+        rows.append(row)
+    return pd.DataFrame(rows)
 
 
 def dem_tables(result, stage) -> tuple[pd.DataFrame, pd.DataFrame]:
@@ -412,7 +472,7 @@ def dem_tables(result, stage) -> tuple[pd.DataFrame, pd.DataFrame]:
     p = stage.points
     table = before_after_table(p.assign(residual_before=p.before_dem - p.measured,
                                         residual_after=p.after_dem - p.measured))
-    runs = pd.DataFrame([{"model": r.model, "step": r.step, "curve": r.curve, "role": r.role, "phi": r.phi,
+    runs = pd.DataFrame([{"model": r.model, "step": r.step, "replica": r.replica, "curve": r.curve, "role": r.role, "phi": r.phi,
                           "final_rho": float(r.curve_df.relative_density.iloc[-1]), "max_ke_el": r.max_ke_el,
                           "steps": r.steps, "wall_s": r.wall_s} for r in stage.runs])
     return table, runs
@@ -428,16 +488,29 @@ def _unsettled_refits(stage) -> list[str]:
 def dem_verdict(result, stage) -> str | None:
     """One line: does the DEM confirm the chosen effect on the held-out curves (its RMSE falls to
     <= H_GAIN of the baseline's, the search's acceptance, A62), and is it converged in the time
-    scale? None without an effect or held-out curves."""
+    scale? With replica specimens (A72) the ratio is that of the mean curves of the fresh ones (the
+    refit calibrated on the first, so its held-out error is biased), and confirmed / not confirmed
+    needs every fresh specimen's own ratio on the same side of H_GAIN: otherwise undecided. None
+    without an effect or held-out curves."""
     from .select import H_GAIN
     if not result.chosen or not result.validate_labels:
         return None
     table, _ = dem_tables(result, stage)
     row = table[table.curve == "all held-out"].iloc[0]
     ratio = float(row.rmse_after / row.rmse_before)
+    judged = judged_replicas(stage)
+    each = []
+    if any(k > 0 for k in judged):
+        reps = replica_table(result, stage)
+        each = reps[reps.replica.isin(judged)].held_out_ratio.tolist()
     line = (f"From DEM runs, {' + '.join(result.chosen)} changes the held-out RMSE by x{ratio:.2f} "
-            f"({row.rmse_before:.4f} -> {row.rmse_after:.4f}): "
-            + ("confirmed" if ratio <= H_GAIN else f"NOT confirmed by the DEM (the search's acceptance: <= x{H_GAIN:g})"))
+            f"({row.rmse_before:.4f} -> {row.rmse_after:.4f}"
+            + (f", the mean curves of {len(each)} specimen(s) the refit did not see; each alone x"
+               + " / x".join(f"{r:.2f}" for r in each) if each else "") + "): ")
+    if not all((r <= H_GAIN) == (ratio <= H_GAIN) for r in each):
+        line += f"undecided (the specimens disagree about the search's acceptance, <= x{H_GAIN:g})"
+    else:
+        line += "confirmed" if ratio <= H_GAIN else f"NOT confirmed by the DEM (the search's acceptance: <= x{H_GAIN:g})"
     for message in _unsettled_refits(stage):
         line += f"; {message[0].lower()}{message[1:]} (A71)"
     if stage.halving and not stage.halving["ok"]:
@@ -473,8 +546,15 @@ def dem_section(result, stage) -> list[str]:
          f"{st['seed']}, sizes × {st['f']:.3g} of Table 1's shape), {scales}, {st['ranks']} rank(s) a run, {st['jobs']} at a time; "
          f"{len(runs)} runs in {stage.wall_s / 60:.1f} min. The reduced model's values carried over by the "
          "space mapping below.", "",
-         md_table(table), "",
-         f"Quasi-static: max kinetic / elastic energy over the data windows {worst:.2e} "
+         md_table(table), ""]
+    reps = replica_table(result, stage)
+    if len(reps) > 1:
+        finals = runs[runs.step == "run"].groupby(["model", "curve"]).final_rho.agg(lambda x: x.max() - x.min())
+        L += [f"Replica specimens (A72): the run step on {len(reps)} specimens of the same packing fraction (seeds "
+              f"{', '.join(reps.seed)}); the refit calibrated on the first, so the table above is "
+              f"the mean curve of the {len(judged_replicas(stage))} fresh one(s). The final ρ_rel differs between the "
+              f"specimens by {finals.min():.4f}–{finals.max():.4f} (by curve and model):", "", md_table(reps), ""]
+    L += [f"Quasi-static: max kinetic / elastic energy over the data windows {worst:.2e} "
          f"({'quasi-static' if worst < QUASI_STATIC_KE_EL else 'NOT quasi-static'}, limit {QUASI_STATIC_KE_EL:g})."]
     if stage.halving:
         h = stage.halving
