@@ -347,7 +347,7 @@ def _loop_arguments(p: argparse.ArgumentParser) -> None:
                    help="the DEM stage: the before/after numbers from DEM runs on a reduced specimen of this scale "
                         "(fraction of Table 1's counts; default 0.1), the reduced model's values carried over by space "
                         "mapping (A68); 0: no DEM stage, the report's numbers are then the reduced model's (minutes "
-                        "instead of seconds: the DEM stage takes about 8 min for three alumina curves on 2 cores)")
+                        "instead of seconds: the DEM stage takes about 15 min for three alumina curves on 2 cores)")
     p.add_argument("--dem-jobs", type=int, default=2, help="DEM runs at a time (default 2, one core each)")
     from .loop.confirm import DEM_ADAPT_RATE, DEM_ITERATIONS, DEM_REFITS, DEM_SEEDS, DEM_TIME_SCALE
     p.add_argument("--dem-time-scale", type=float, default=DEM_TIME_SCALE,
