@@ -332,6 +332,7 @@ def test_replica_specimens_are_averaged_and_must_agree():
     text = "\n".join(confirm.dem_section(result, stage))
     # the final rho_rel between specimens: the same for the baseline, 0.05 - 0.01 apart for the final model
     assert "Replica specimens (A72)" in text and "seeds 4, 14, 24" in text and "by 0.0000–0.0400 (by curve" in text, text
+    assert "reduced specimens (scale 0.1, the seeds of the replica table below" in text
     result, stage = _replica_stage([0.01])                     # one specimen: judged on it, as before A72
     assert confirm.judged_replicas(stage) == [0] and "specimen(s)" not in confirm.dem_verdict(result, stage)
 

@@ -16,8 +16,9 @@ DEM specimen does. So the calibrated values are carried over to DEM by an input 
    of the report. The specimen is the map step's (φ = the fit's green density) unless the DEM
    curves started farther than OFFSET_TOLERANCE from the green density (a pressed curve: the
    loading ramp compacts the specimen); then one generated at φ − that offset. With ``seeds`` N > 1
-   the run step is repeated on N − 1 further specimens of the same φ (seeds + REPLICA_SEED_STEP·k):
-   the report's DEM curves are their mean, and the verdict asks every specimen to agree (A72).
+   the run step is repeated on N − 1 fresh specimens of the same φ (seed + REPLICA_SEED_STEP·k): the
+   refit calibrated on the first, so the report's DEM curves are the fresh ones' mean, and the
+   verdict asks each fresh specimen to agree (A72).
 Each DEM run starts at room temperature: a curve that starts hot is preceded by a heating ramp
 from 20 °C at its first heating rate, a pressed curve by a 5-min loading ramp at 20 °C (as in.cycle),
 and the DEM curve is compared at the data's times after that prelude. A pressureless DEM specimen
@@ -72,9 +73,9 @@ TABLE1_SKIN_M = 5e-7
 SHIFT_BOUND = 4.0          # |s| of the mapping in decades of delta D0gb
 DEM_ITERATIONS = 1         # space-mapping extractions (A68): the first gives the refit its start
 DEM_REFITS = 3             # defect-correction steps after the mapping (A71): they carry the DEM's curve shape over
+                           # (the paper's case: dH_gb,12 84 -> 280 kJ/mol), converged on the adaptive time scale (A70)
 DEM_SEEDS = 3              # specimens of the run step (A72): the verdict needs agreement beyond one packing's scatter
 REPLICA_SEED_STEP = 10     # seed offset between replica specimens (_specimen tries the next seeds when one fails)
-                           # (the paper's case: dH_gb,12 84 -> 280 kJ/mol), converged on the adaptive time scale (A70)
 GREEN_SHIFT_BOUND = 0.05   # |shift| of the reduced model's green density in the mapping
 OFFSET_TOLERANCE = 0.005   # a DEM curve starting farther from the fit's green density gets a specimen at phi - offset
 
@@ -541,13 +542,15 @@ def dem_section(result, stage) -> list[str]:
               f"{ADAPT_MAX_COLD_FACTOR * ts:g}" if rate > 0 else
               f"time scale {ts:g} hot / {COLD_FACTOR * ts:g} cold (pressureless curves heated "
               f"faster than {REFERENCE_RATE:g} K/min: × {REFERENCE_RATE:g}/rate)")
+    reps = replica_table(result, stage)
+    which = ("reduced specimens (scale {}, the seeds of the replica table below".format(st['scale']) if len(reps) > 1 else
+             f"a reduced specimen (scale {st['scale']}, seed " + (reps.seed.iloc[0] if len(reps) else str(st['seed'])))
     L = ["## Before / after from DEM runs", "",
-         f"Every number of this table comes from DEM runs (A68): a reduced specimen (scale {st['scale']}, seed "
-         f"{st['seed']}, sizes × {st['f']:.3g} of Table 1's shape), {scales}, {st['ranks']} rank(s) a run, {st['jobs']} at a time; "
+         f"Every number of this table comes from DEM runs (A68): {which}, "
+         f"sizes × {st['f']:.3g} of Table 1's shape), {scales}, {st['ranks']} rank(s) a run, {st['jobs']} at a time; "
          f"{len(runs)} runs in {stage.wall_s / 60:.1f} min. The reduced model's values carried over by the "
          "space mapping below.", "",
          md_table(table), ""]
-    reps = replica_table(result, stage)
     if len(reps) > 1:
         finals = runs[runs.step == "run"].groupby(["model", "curve"]).final_rho.agg(lambda x: x.max() - x.min())
         L += [f"Replica specimens (A72): the run step on {len(reps)} specimens of the same packing fraction (seeds "
