@@ -363,8 +363,8 @@ def _loop_arguments(p: argparse.ArgumentParser) -> None:
                    help=f"defect-correction steps after the mapping (default {DEM_REFITS}; each runs the DEM on the fitted curves, "
                         "corrects the reduced model by the DEM curve and calibrates it again on the data, A71)")
     p.add_argument("--dem-seeds", type=int, default=DEM_SEEDS, metavar="N",
-                   help=f"specimens of the DEM stage's final runs (default {DEM_SEEDS}: the refit's and N-1 more seeds; the "
-                        "report's DEM curves are their mean and its verdict needs every specimen to agree, A72)")
+                   help=f"specimens of the DEM stage's final runs (default {DEM_SEEDS}: the refit's and N-1 fresh ones; the "
+                        "report's DEM curves are the fresh ones' mean and its verdict needs each of them to agree, A72)")
     p.add_argument("--liggghts", metavar="PATH", help="LIGGGHTS binary of the DEM stage (default: env LIGGGHTS_BIN, "
                                                       "else liggghts on PATH)")
 

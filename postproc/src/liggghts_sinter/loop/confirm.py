@@ -43,6 +43,7 @@ Table 1 specimen (A68).
 """
 from __future__ import annotations
 
+import re
 import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
@@ -219,8 +220,8 @@ def _specimen(folder, dataset, powder, phi, scale, seed, liggghts) -> Path:
 def _seed_of(folder, seed: int) -> int:
     """The seed of a specimen :func:`_specimen` made asking for ``seed``: a later one when that
     failed its checks (the folder's ``_seedN`` suffix)."""
-    name = Path(folder).name
-    return int(name.rsplit("_seed", 1)[1]) if "_seed" in name and name.rsplit("_seed", 1)[1].isdigit() else seed
+    found = re.search(r"_seed(\d+)$", Path(folder).name)
+    return int(found.group(1)) if found else seed
 
 
 def _map_shift(dataset, curves, dem_curves, values, effects, key) -> dict:
@@ -543,8 +544,8 @@ def dem_section(result, stage) -> list[str]:
               f"time scale {ts:g} hot / {COLD_FACTOR * ts:g} cold (pressureless curves heated "
               f"faster than {REFERENCE_RATE:g} K/min: × {REFERENCE_RATE:g}/rate)")
     reps = replica_table(result, stage)
-    which = ("reduced specimens (scale {}, the seeds of the replica table below".format(st['scale']) if len(reps) > 1 else
-             f"a reduced specimen (scale {st['scale']}, seed " + (reps.seed.iloc[0] if len(reps) else str(st['seed'])))
+    which = (f"reduced specimens (scale {st['scale']}, the seeds of the replica table below" if len(reps) > 1 else
+             f"a reduced specimen (scale {st['scale']}, seed {reps.seed.iloc[0] if len(reps) else st['seed']}")
     L = ["## Before / after from DEM runs", "",
          f"Every number of this table comes from DEM runs (A68): {which}, "
          f"sizes × {st['f']:.3g} of Table 1's shape), {scales}, {st['ranks']} rank(s) a run, {st['jobs']} at a time; "
