@@ -23,7 +23,11 @@
    Each step solves the force balance for eps at the end of the step with the kernel's implicit
    Maxwell step inside (monotone in eps: bracketing + Illinois regula falsi); the step is halved
    when a neck would change by more than `max_neck_change` (relative) or eps by more than
-   `max_strain_step`.
+   `max_strain_step`, down to the smallest step (a change that persists there is instantaneous).
+   Final stage: above the closure density the neck mobility falls to 0 at rho = 1 (pore_closure.h,
+   A73), and the strain stops at rho = 1 (a dense body takes the rest of the load). Start of sintering: a contact's spring takes the driving force into its overlap, not into
+   the strain (sintering_onset.h, A74). Every run is bounded: at most MAX_STEPS steps, else an
+   error naming the time and each pair's state.
 ------------------------------------------------------------------------- */
 
 #ifndef LIGGGHTS_SINTER_UNIT_CELL_MODEL_H
@@ -32,12 +36,15 @@
 #include "die_friction.h"
 #include "grain_growth.h"
 #include "piecewise_program.h"
+#include "pore_closure.h"
 #include "sinter_contact.h"
 #include "sinter_law.h"
 #include "sinter_pair_constants.h"
+#include "sintering_onset.h"
 #include "thermal_lag.h"
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -56,7 +63,15 @@ struct UnitCellSystem {
   double particle_volume;    // mean particle volume v_p [m^3]
   double green_density;      // rho_g, relative
   double green_coordination; // Z_g at rho_g
+  double closure_density;    // rho_c of the final stage (A73)
+  UnitCellSystem() : particle_volume(0.0), green_density(0.0), green_coordination(0.0),
+                     closure_density(DEFAULT_CLOSURE_DENSITY) {}
 };
+
+// the bound of a run: steps (accepted or not) before it stops with an error naming its state
+const long MAX_STEPS = 400000;
+// the smallest step relative to the process time (1 + t): a change that persists at it is instantaneous
+const double MIN_STEP_RELATIVE = 1e-9;
 
 struct UnitCellEffects {
   bool grain_growth;
@@ -96,6 +111,7 @@ public:
     if (!(sys_.particle_volume > 0.0)) return "the mean particle volume is not > 0";
     if (!(sys_.green_density > 0.0 && sys_.green_density < 1.0)) return "green_density must be in (0, 1)";
     if (!(sys_.green_coordination > 0.0)) return "the green coordination must be > 0";
+    if (*check_closure_density(sys_.closure_density)) return check_closure_density(sys_.closure_density);
     if (fx_.grain_growth) { const char *m = check_grain_growth(fx_.grain); if (*m) return m; }
     if (!(fx_.lag_time >= 0.0) || !std::isfinite(fx_.lag_time)) return "thermal_lag tau must be >= 0 s";
     if (!(fx_.janssen_beta >= 0.0) || !std::isfinite(fx_.janssen_beta)) return "die_friction beta must be >= 0";
@@ -115,17 +131,22 @@ public:
     std::vector<double> stops = breakpoints(T_program, p_program, times);
     out.clear();
     size_t next_sample = 0;
+    long steps = 0;
     while (next_sample < times.size() && times[next_sample] <= s.t) out.push_back(sample(s, T_program)), ++next_sample;
     for (size_t k = 0; k < stops.size() && next_sample < times.size(); ++k) {
       while (s.t < stops[k]) {
+        const double h_min = MIN_STEP_RELATIVE * (1.0 + s.t);
         double h = std::min(ctl_.max_step, stops[k] - s.t);
-        for (int tries = 0;; ++tries) {
+        for (;;) {
+          if (++steps > MAX_STEPS) return stuck(s, T_program, steps);
           State trial = s;
-          // a change that persists down to a vanishing step is instantaneous (the elastic response
-          // to a new load or a new neck, Eq. 12): taken as it is
-          const int ok = step(trial, h, T_program, p_program, tries >= 40);
+          // a change that persists down to the smallest step is instantaneous (the elastic response
+          // to a new load, Eq. 12): taken as it is
+          const bool smallest = h <= h_min;
+          if (smallest) h = std::min(h_min, stops[k] - s.t);
+          const int ok = step(trial, h, T_program, p_program, smallest);
           if (ok == 0) {
-            if (stops[k] - trial.t < 1e-9 * (1.0 + stops[k])) trial.t = stops[k];
+            if (stops[k] - trial.t < h_min) trial.t = stops[k];
             s = trial;
             break;
           }
@@ -164,6 +185,25 @@ private:
     s.u.assign(sys_.pairs.size(), 0.0);
     s.h.assign(sys_.pairs.size() * N_HISTORY, 0.0);
     return s;
+  }
+
+  // the error of a run that hit MAX_STEPS: where it was and what each pair was doing
+  std::string stuck(const State &s, const PiecewiseLinearProgram &T_program, long steps) const
+  {
+    char buf[256];
+    snprintf(buf, sizeof(buf), "the run did not finish in %ld steps: stopped at t = %.6g s (furnace %.6g K, "
+             "specimen %.6g K), rho %.6g;", steps - 1, s.t, T_program.value(s.t), s.T, density(s.eps));
+    std::string m = buf;
+    static const char *names[] = {"compaction", "sintering", "bond"};
+    for (size_t k = 0; k < sys_.pairs.size(); ++k) {
+      const UnitCellPair &p = sys_.pairs[k];
+      const double *h = &s.h[k * N_HISTORY];
+      const int st = contact_state(h);
+      snprintf(buf, sizeof(buf), " pair %d-%d: %s, neck a/r_min %.4g, overlap/l %.4g;", p.code / 100, p.code % 100,
+               st >= 0 && st <= 2 ? names[st] : "?", h[HIST_NECK] / min_radius(p.ri, p.rj), s.u[k] / (p.ri + p.rj));
+      m += buf;
+    }
+    return m + " (the step controls max_step_s / max_neck_change / max_strain_step, or the inputs, are out of range)";
   }
 
   UnitCellSample sample(const State &s, const PiecewiseLinearProgram &T_program) const
@@ -214,13 +254,17 @@ private:
     h_out = s.h;
     const double weight = die_held ? 9.0 / 5.0 : 1.0;
     const double Z = coordination(rho);
+    // the final stage at the end of the step (implicit): no flow is left at full density (A73)
+    const double closure = pore_closure_factor(density(eps), sys_.closure_density);
     double sum = 0.0;
     for (size_t k = 0; k < sys_.pairs.size(); ++k) {
       const UnitCellPair &p = sys_.pairs[k];
       const ContactGeometry g = geometry(p, overlap(s, k, eps, passive));
       double *h = &h_out[k * N_HISTORY];
+      PairRates r = rates[k];
+      r.mobility *= closure;
       // every step follows the last: a unit-cell contact never separates beyond the bond range
-      if (!passive[k]) advance_contact(h, p.code, p.constants, rates[k], cooling, g, dt, h[HIST_LAST_STEP] + 1.0);
+      if (!passive[k]) advance_contact(h, p.code, p.constants, r, cooling, g, dt, h[HIST_LAST_STEP] + 1.0);
       double kn;
       const double F = contact_force(h, p.constants, g, kn);
       const double Fs = contact_state(h) == SINTERING ? pair_driving_force(p.constants, g.reff, h[HIST_NECK]) : 0.0;
@@ -240,6 +284,44 @@ private:
         sum += p.share * (p.ri + p.rj) * pair_driving_force(p.constants, effective_radius(p.ri, p.rj), h[HIST_NECK]);
     }
     return sum;
+  }
+
+  // w l F_s of pair k as it would start sintering at overlap u (Eq. 11 at the Eq. 12 neck, floored)
+  double starting_drive(size_t k, double u) const
+  {
+    const UnitCellPair &p = sys_.pairs[k];
+    const double rmin = min_radius(p.ri, p.rj);
+    const double a0 = std::max(initial_neck(rmin, u), p.constants.neck_floor * rmin);
+    return p.share * (p.ri + p.rj) * pair_driving_force(p.constants, effective_radius(p.ri, p.rj), a0);
+  }
+
+  // The contacts that start sintering take the driving force into their overlaps (A74): each
+  // spring then carries lambda F_c + F_s / w, lambda chosen so that the balance at the step's
+  // start holds at the present strain under the die's state after the start (lambda = 1 unless the
+  // die lets go: the compaction forces are then those of the open die's balance).
+  void start_without_strain(State &s, const std::vector<bool> &starting, bool die_held, double p0, double rho) const
+  {
+    const double weight = die_held ? 9.0 / 5.0 : 1.0;
+    const double target = 6.0 * sys_.particle_volume * (die_held ? p0 : p0 / 3.0) / (coordination(rho) * rho);
+    double others = 0.0, carried = 0.0;
+    for (size_t k = 0; k < sys_.pairs.size(); ++k) {
+      const UnitCellPair &p = sys_.pairs[k];
+      const ContactGeometry g = geometry(p, s.u[k]);
+      const double *h = &s.h[k * N_HISTORY];
+      double kn;
+      const double F = contact_force(h, p.constants, g, kn);
+      const double Fs = contact_state(h) == SINTERING ? pair_driving_force(p.constants, g.reff, h[HIST_NECK]) : 0.0;
+      (starting[k] ? carried : others) += p.share * (p.ri + p.rj) * (weight * (F + Fs) - Fs);
+    }
+    const double lambda = carried > 0.0 ? std::max(0.0, (target - others) / carried) : 0.0;
+    for (size_t k = 0; k < sys_.pairs.size(); ++k) {
+      if (!starting[k]) continue;
+      const UnitCellPair &p = sys_.pairs[k];
+      const ContactGeometry g = geometry(p, s.u[k]);
+      double kn;
+      const double Fc = compaction_force(g, kn);
+      s.u[k] = adhesive_overlap(p.constants, hertz_prefactor(p.E, g.reff), g.reff, g.rmin, s.u[k], lambda * Fc, weight);
+    }
   }
 
   // One step of length dt; 0 = done, 1 = too large (retry with a smaller step) unless `accept`.
@@ -265,18 +347,33 @@ private:
     std::vector<bool> passive(sys_.pairs.size());
     for (size_t k = 0; k < sys_.pairs.size(); ++k)
       passive[k] = any_sintering && !rates[k].sintering && contact_state(&s.h[k * N_HISTORY]) == COMPACTION;
-    const double p = p_program.value(t1) * janssen_pressure_factor(fx_.janssen_beta);
+    const double janssen = janssen_pressure_factor(fx_.janssen_beta);
+    const double p = p_program.value(t1) * janssen;
     const double rho = density(s.eps);
     const double Vc = 2.0 * sys_.particle_volume / (coordination(rho) * rho);   // V / N_c
-    const bool die_held = p > 0.0 && 3.0 * p * Vc >= 2.0 * driving_sum(s);
+    // contacts that start sintering this step, and their driving forces (die condition, A74)
+    std::vector<bool> starting(sys_.pairs.size());
+    double start_drive = 0.0;
+    for (size_t k = 0; k < sys_.pairs.size(); ++k) {
+      starting[k] = rates[k].sintering && contact_state(&s.h[k * N_HISTORY]) == COMPACTION;
+      if (starting[k]) start_drive += starting_drive(k, s.u[k]);
+    }
+    const bool die_held = p > 0.0 && 3.0 * p * Vc >= 2.0 * (driving_sum(s) + start_drive);
     const double sigma = die_held ? p : p / 3.0;
+    if (start_drive > 0.0) start_without_strain(s, starting, die_held, p_program.value(s.t) * janssen, rho);
 
     std::vector<double> h;
     const double eps1 = solve(s, dt, rates, passive, cooling, sigma, rho, die_held, h);
     if (!accept && std::fabs(eps1 - s.eps) > ctl_.max_strain_step) return 1;
     for (size_t k = 0; k < sys_.pairs.size() && !accept; ++k) {
-      const double a0 = s.h[k * N_HISTORY + HIST_NECK], a1 = h[k * N_HISTORY + HIST_NECK];
-      if (contact_state(&s.h[k * N_HISTORY]) == SINTERING && a0 > 0.0 && std::fabs(a1 - a0) > ctl_.max_neck_change * a0) return 1;
+      // a neck that starts this step is measured from the neck it starts with (Eq. 12, A1)
+      const UnitCellPair &p = sys_.pairs[k];
+      const int before = contact_state(&s.h[k * N_HISTORY]), after = contact_state(&h[k * N_HISTORY]);
+      if (after == COMPACTION || (before != SINTERING && before != COMPACTION)) continue;
+      const double rmin = min_radius(p.ri, p.rj), a_start = std::max(initial_neck(rmin, s.u[k]), p.constants.neck_floor * rmin);
+      const double a0 = before == SINTERING ? s.h[k * N_HISTORY + HIST_NECK] : a_start;
+      const double a1 = h[k * N_HISTORY + HIST_NECK];
+      if (a0 > 0.0 && std::fabs(a1 - a0) > ctl_.max_neck_change * a0) return 1;
     }
     for (size_t k = 0; k < sys_.pairs.size(); ++k) s.u[k] = overlap(s, k, eps1, passive);
     s.t = t1;
@@ -294,11 +391,14 @@ private:
     double lo = s.eps, flo = residual(s, lo, dt, rates, passive, cooling, sigma, rho, die_held, h);
     if (flo == 0.0) return lo;
     const double dir = flo > 0.0 ? -1.0 : 1.0;   // too much repulsion: open up
+    // full density: a dense body carries whatever load the porous balance leaves (A73)
+    const double eps_full = 1.0 - std::cbrt(sys_.green_density);
     double d = 1e-12, hi = lo, fhi = flo;
     for (int it = 0; it < 200; ++it) {
       hi = s.eps + dir * d;
+      if (hi >= eps_full) hi = std::max(eps_full, s.eps);
       fhi = residual(s, hi, dt, rates, passive, cooling, sigma, rho, die_held, h);
-      if (fhi == 0.0) return hi;
+      if (fhi == 0.0 || (hi == eps_full && fhi < 0.0)) return hi;
       if ((fhi > 0.0) != (flo > 0.0)) break;
       lo = hi;
       flo = fhi;

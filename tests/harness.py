@@ -16,7 +16,7 @@ from liggghts_sinter import materials as material_tables
 
 REPO = Path(__file__).resolve().parents[1]
 MATERIALS = REPO / "examples" / "materials"
-SHARED = REPO.parent / "shared"          # the project's shared data, beside the repository
+MEASURED = REPO / "examples" / "measured"    # the bundled measured curves (each folder with its README)
 # where the tests write the LIGGGHTS includes generated from the tables (conftest.py sets a
 # session temporary folder)
 INCLUDE_DIR: Path | None = None

@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from harness import SHARED, patch
+from harness import MEASURED, patch
 from liggghts_sinter import cycle
 from liggghts_sinter import readers
 from liggghts_sinter.compute import statistics as stats
@@ -278,7 +278,7 @@ def test_read_measured_time_and_temperature(tmp_path):
     m = readers.read_measured(p)
     assert m.time_s.tolist() == [60.0, 120.0] and m.rho_rel_err.tolist() == [0.01, 0.02]
     # the repository's measured alumina curve (pressureless, NOT the composite): temperature -> time
-    src = SHARED / "data" / "measured" / "alumina_5Cpm.csv"
+    src = MEASURED / "alumina" / "alumina_5Cpm.csv"
     raw = pd.read_csv(src)
     m = readers.read_measured(src, heating_rate_C_per_min=5.0, T_start_C=20.0, t_heat_start_s=600.0)
     assert m.time_s.iloc[0] == pytest.approx(600 + (raw.temperature_C.iloc[0] - 20) / 5 * 60)

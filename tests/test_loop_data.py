@@ -13,7 +13,7 @@ from liggghts_sinter.loop.measurement import apply_measurement
 from liggghts_sinter.loop.residuals import diagnose, effective_points
 from liggghts_sinter.readers import ReadError, read_measured_curve
 
-from harness import REPO, SHARED
+from harness import MEASURED, REPO
 
 ALUMINA_DS = REPO / "examples" / "measured" / "alumina" / "dataset.toml"
 HEADER = "time_s,temperature_C,relative_density\n"
@@ -90,7 +90,7 @@ def test_missing_dataset_keys_and_files(tmp_path):
 def test_shared_alumina_dataset_reads():
     ds = load_dataset(ALUMINA_DS)
     assert [c.rate_K_per_min for c in ds.curves] == [5.0, 10.0, 20.0]
-    assert ds.curves[0].path == (SHARED / "data" / "measured" / "alumina_5Cpm.csv").resolve()
+    assert ds.curves[0].path == (MEASURED / "alumina" / "alumina_5Cpm.csv").resolve()
     for c in ds.curves:                          # every point on its ramp from 1000 C
         assert np.allclose(c.data.time_s, (c.data.temperature_C - 1000.0) / c.rate_K_per_min * 60.0)
 

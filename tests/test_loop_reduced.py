@@ -2,6 +2,7 @@
 integration against an independent scipy solve_ivp of the same equations, the closures by hand,
 the effects' direction, and the API's errors."""
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -24,7 +25,9 @@ def reference_curve(schedule, d_um, rho_g, times, pressure_held):
     """One monosized alumina pair, written from the paper's equations and the model's closures
     (not from the C++): viscous overlap u_v as the state, spring Eq. (1) and the stress balance
     l (c F_el - F_s) = 6 v_p sigma / (Z rho) solved for the total overlap u at every time,
-    neck a^2 = a0^2 + 2 r_min (u - u0) (Eq. 12-13), du_v/dt = F_el / eta(a) (Eq. 7-10)."""
+    neck a^2 = a0^2 + 2 r_min (u - u0) (Eq. 12-13), du_v/dt = F_el / eta(a) (Eq. 7-10) with the
+    final stage's eta / ((1 - rho)/(1 - 0.92)) above rho 0.92 (A73); the strain counts from the
+    overlap u_s that carries F_s / c alone at the start (the green state's adhesion, A74)."""
     tab = materials.load(ALUMINA)
     R = d_um * 1e-6 / 2
     reff, rmin, l = R / 2, R, 2 * R
@@ -38,7 +41,7 @@ def reference_curve(schedule, d_um, rho_g, times, pressure_held):
     c = 9 / 5 if pressure_held else 1.0
 
     def rho_of(u):
-        return rho_g / (1 - u / l) ** 3
+        return rho_g / (1 - (u - u_s) / l) ** 3
 
     def F_el(t, a, u):
         rho = rho_of(u)
@@ -50,6 +53,11 @@ def reference_curve(schedule, d_um, rho_g, times, pressure_held):
     def ue(t, a, u):
         return (F_el(t, a, u) / K) ** (2 / 3)
 
+    def adhesion(u):          # Hertz overlap of F_s / c alone at the neck of that overlap (Eq. 11-12)
+        Fs = math.pi * gam * (4 * reff * (1 - math.cos(psi / 2)) + max(math.sqrt(0.5 * rmin * u), floor) * math.sin(psi / 2))
+        return u - (Fs / c / K) ** (2 / 3)
+
+    u_s = brentq(adhesion, 1e-16, 0.1 * l, xtol=1e-22)
     u0 = brentq(lambda u: u - ue(0.0, max(math.sqrt(0.5 * rmin * u), floor), u), 1e-16, 0.1 * l, xtol=1e-22)
     a0 = max(math.sqrt(0.5 * rmin * u0), floor)
 
@@ -64,8 +72,10 @@ def reference_curve(schedule, d_um, rho_g, times, pressure_held):
         a = neck(u)
         T = schedule.temperature_C(t) + 273.15
         Deff = D0 * math.exp(-dH / (RGAS * T)) * delta * Om / (KB * T)
+        rho = rho_of(u)
+        closure = 1.0 if rho <= 0.92 else (1 - rho) / (1 - 0.92)
         eta = math.pi * a ** 4 / (8 * Deff)
-        return [F_el(t, a, u) / eta]
+        return [F_el(t, a, u) / eta * closure]
 
     sol = solve_ivp(rhs, (0, times[-1]), [0.0], method="LSODA", t_eval=times, rtol=1e-9, atol=1e-16)
     assert sol.success
@@ -153,3 +163,140 @@ def test_milliseconds_per_curve():
     t0 = time.perf_counter()
     simulate_reduced(schedule, system)
     assert time.perf_counter() - t0 < 0.5
+
+
+# --- physical by construction, and never a hang (A73, A74) -----------------------------------------
+
+ONE_TYPE = """[sintering]
+mixing = "none"
+neck_floor = 0.01
+[contact]
+restitution = 0.5
+friction = 0.3
+wall_friction = 0.1
+[types.X]
+id = 1
+E = {E}
+nu = 0.33
+density = 7220.0
+expansion = 12.5e-6
+Omega = 1.327e-29
+D0 = {D0}
+dH = {dH}
+delta = 0.5e-9
+gamma = {gamma}
+psi = {psi}
+Tact = {Tact}
+drive = 1
+"""
+
+
+def one_type_table(folder, E=200e9, D0=2.6e4, dH=500e3, gamma=1.0, psi=150.0, Tact=1073.15):
+    path = Path(folder) / "table.toml"
+    path.write_text(ONE_TYPE.format(E=E, D0=D0, dH=dH, gamma=gamma, psi=psi, Tact=Tact))
+    return path
+
+
+def test_the_hang_reproducer_returns_at_once(tmp_path):
+    """A 10 nm powder whose sampled time sits 0.13 s after T_act: the step was halved below the
+    time's resolution and never advanced (30 min in a loop run). Now it returns at once."""
+    import time
+    system = ReducedSystem.from_material_table(one_type_table(tmp_path), types=(1,), diameters_um=[0.01],
+                                               green_density=0.601)
+    schedule = Schedule.constant_rate(50, 1350, 10.482)
+    params = {"dH_gb_11": 500e3, "log10_dD0_ref_11": -25.0, "T_ref_K": 1430.0}
+    for t_out in (4293.07, 4293.2, 4294.0):
+        t0 = time.perf_counter()
+        rho = simulate_reduced(schedule, system, params, times_s=[0.0, t_out]).relative_density
+        assert time.perf_counter() - t0 < 1.0
+        assert 0.601 <= rho.iloc[1] < 0.61
+
+
+@pytest.mark.parametrize("table", [dict(), dict(D0=9.751, dH=389e3, gamma=1.28, psi=127.0, Tact=1172.15),
+                                   dict(E=400e9, psi=100.0, Tact=900.0), dict(gamma=2.5, psi=179.0)],
+                         ids=["nano-steel-like", "alumina-constants", "stiff-low-psi", "high-gamma-psi-179"])
+def test_density_stays_physical_over_a_grid(tmp_path, table):
+    """Over particle sizes 10 nm - 3 um, heating rates 1 - 50 K/min, 0 and 100 MPa: the density
+    never passes 1 (the final stage, A73); where sintering starts it has no step: with the
+    table's diffusion slowed so that no neck flows near T_act, the density within 1e-4 s of T_act
+    moves by less than a tenth of the driving force's elastic indentation (the old jump, A74); with
+    the table's own diffusion it moves less the closer the samples are (continuous, however steep)."""
+    Tact_C = table.get("Tact", 1073.15) - 273.15
+    for d_um in (0.01, 0.3, 3.0):
+        for rate in (1.0, 50.0):
+            for p in (0.0, 100.0):
+                s = Schedule.constant_rate(20, 1700, rate, hold_min=60, pressure_MPa=p)
+                t_act = (Tact_C - 20) / rate * 60
+                near = [t_act - 1e-2, t_act - 1e-4, t_act - 1e-6, t_act + 1e-6, t_act + 1e-4, t_act + 1e-2]
+                times = np.sort(np.concatenate([np.linspace(0, s.end_s, 200), near]))
+                k = [int(np.searchsorted(times, x)) for x in near]
+                for slow in (False, True):
+                    path = one_type_table(tmp_path, **dict(table, D0=table.get("D0", 2.6e4) * (1e-12 if slow else 1.0)))
+                    system = ReducedSystem.from_material_table(path, types=(1,), diameters_um=[d_um], green_density=0.6)
+                    rho = simulate_reduced(s, system, times_s=times).relative_density.to_numpy()
+                    case = (d_um, rate, p, slow, rho[k])
+                    assert np.all(np.isfinite(rho)) and rho.max() <= 1.0 + 1e-12, case
+                    if slow:
+                        tab = materials.load(path)
+                        r = d_um * 1e-6 / 2
+                        K = 4 / 3 * tab.effective_modulus(1, 1) * math.sqrt(r / 2)
+                        Fs = math.pi * tab.pair("gamma", 1, 1) * 4 * (r / 2) * (1 - math.cos(math.radians(tab.pair("psi", 1, 1)) / 2))
+                        jump = 3 * 0.6 * (Fs / K) ** (2 / 3) / (2 * r)      # strain (F_s/K)^(2/3) / l of the density
+                        assert abs(rho[k[4]] - rho[k[1]]) < max(0.1 * jump, 1e-5), (case, jump)
+                    else:
+                        wide, narrow = rho[k[5]] - rho[k[0]], rho[k[3]] - rho[k[2]]
+                        assert narrow <= max(0.5 * wide, 1e-5), case
+
+
+hypothesis = pytest.importorskip("hypothesis")
+from hypothesis import given, settings, strategies as st   # noqa: E402
+
+
+@st.composite
+def programs(draw):
+    """A furnace program of 1-5 segments (ramps up or down at 0.5-100 K/min, holds) from 20-1400 C,
+    each with a punch pressure of 0-100 MPa stepped at its start."""
+    T, t, p = [draw(st.floats(20.0, 1400.0))], [0.0], [draw(st.sampled_from([0.0, 0.0, 30.0, 100.0]))]
+    for _ in range(draw(st.integers(1, 5))):
+        if draw(st.booleans()):
+            T_next = draw(st.floats(20.0, 1700.0))
+            rate = draw(st.floats(0.5, 100.0))
+            dt = max(abs(T_next - T[-1]) / rate * 60.0, 1.0)
+        else:
+            T_next, dt = T[-1], draw(st.floats(1.0, 7200.0))
+        t.append(t[-1] + dt)
+        T.append(T_next)
+        p.append(draw(st.sampled_from([p[-1], 0.0, 30.0])))
+    return Schedule(t, T, p)
+
+
+@st.composite
+def tables(draw):
+    return dict(E=draw(st.floats(50e9, 500e9)), D0=10 ** draw(st.floats(-8.0, 8.0)), dH=draw(st.floats(150e3, 700e3)),
+                gamma=draw(st.floats(0.2, 3.0)), psi=draw(st.floats(60.0, 180.0)), Tact=draw(st.floats(600.0, 1700.0)))
+
+
+@pytest.mark.timeout(600, method="thread")      # a hang fails the test instead of the suite
+@settings(max_examples=60, deadline=None, derandomize=True)
+@given(schedule=programs(), table=tables(), d_um=st.floats(0.005, 50.0), green=st.floats(0.3, 0.9),
+       offsets=st.lists(st.sampled_from([-1e-3, -1e-9, 0.0, 1e-9, 1e-6, 1e-3]), min_size=1, max_size=3))
+def test_every_program_returns_in_a_second(tmp_path_factory, schedule, table, d_um, green, offsets):
+    """Random programs, tables within their bounds and output times at and near every breakpoint:
+    every prediction returns (or raises ValueError naming the problem) within a second, finite
+    and at most full density."""
+    import time
+    folder = tmp_path_factory.mktemp("t")
+    system = ReducedSystem.from_material_table(one_type_table(folder, **table), types=(1,), diameters_um=[d_um],
+                                               green_density=green)
+    bends = np.concatenate([seg_times for seg_times in (schedule.temperature_points[0], schedule.pressure_points[0])])
+    times = np.unique(np.clip(np.concatenate([bends + o for o in offsets] + [np.linspace(0, schedule.end_s, 20)]),
+                              0.0, schedule.end_s))
+    t0 = time.perf_counter()
+    try:
+        rho = simulate_reduced(schedule, system, times_s=times).relative_density.to_numpy()
+    except ValueError as exc:
+        assert str(exc).startswith("reduced model:"), exc
+        rho = None
+    assert time.perf_counter() - t0 < 1.0, (schedule, table, d_um, green)
+    if rho is not None:
+        assert np.all(np.isfinite(rho)) and rho.max() <= 1.0 + 1e-12 and rho.min() > 0

@@ -7,13 +7,13 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from harness import SHARED, patch
+from harness import MEASURED as MEASURED_DIR, patch
 from liggghts_sinter import cycle
 from liggghts_sinter.__main__ import main as cli
 from liggghts_sinter.report import SINGLE_FIGURES, CycleRun, key_numbers
 from test_cycle_postproc import (DT, KE_MAX, LOADED, SINTERED, write_contacts, write_cycle_run, T_of)
 
-MEASURED = str(SHARED / "data" / "measured" / "alumina_5Cpm.csv")   # pressureless alumina: test input only
+MEASURED = str(MEASURED_DIR / "alumina" / "alumina_5Cpm.csv")   # pressureless alumina: test input only
 def _png_ok(path):
     return path.is_file() and path.stat().st_size > 5000 and path.read_bytes()[:4] == b"\x89PNG"
 

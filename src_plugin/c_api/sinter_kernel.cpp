@@ -40,16 +40,20 @@ extern "C" {
 
 // the order of the per-pair material constants expected in `constants` (sinter_pair_constants.h)
 int sinter_kernel_n_constants() { return N_CONSTANTS; }
+// the final stage's default closure density (pore_closure.h, A73)
+double sinter_kernel_default_closure_density() { return DEFAULT_CLOSURE_DENSITY; }
 const char *sinter_kernel_constant_name(int k) { return k >= 0 && k < N_CONSTANTS ? CONSTANTS[k].name : ""; }
 
 // Runs the reduced model. constants: n_pairs x N_CONSTANTS (CONSTANTS order, psi in degrees);
-// pairs: n_pairs x 5 (r_i, r_j [m], E [Pa], share, pair code); effects: 8 (grain growth on (0/1),
+// pairs: n_pairs x 5 (r_i, r_j [m], E [Pa], share, pair code); closure_density: rho_c of the final
+// stage (A73); effects: 8 (grain growth on (0/1),
 // n, k0 [m^n/s], Q [J/mol], G0 [m], m; thermal lag tau [s] (0 off); Janssen beta (0 off));
 // control: 3 (max step [s], max relative neck change, max strain step); out: n_times x 6 (t [s],
 // furnace T [K], specimen T [K], rho_rel, Z, grain size [m]). Returns 0, or 1 with the message.
 int sinter_kernel_run(int n_T, const double *T_t, const double *T_K, int n_p, const double *p_t, const double *p_Pa,
                       int n_pairs, const double *constants, const double *pairs, double particle_volume,
-                      double green_density, double green_coordination, const double *effects, const double *control,
+                      double green_density, double green_coordination, double closure_density,
+                      const double *effects, const double *control,
                       int n_times, const double *times, double *out, char *message, int message_len)
 {
   PiecewiseLinearProgram Tp("temperature", "K", true, MAX_TEMPERATURE_K), pp("pressure", "Pa", false, MAX_PRESSURE_PA);
@@ -75,6 +79,7 @@ int sinter_kernel_run(int n_T, const double *T_t, const double *T_K, int n_p, co
   sys.particle_volume = particle_volume;
   sys.green_density = green_density;
   sys.green_coordination = green_coordination;
+  sys.closure_density = closure_density;
   UnitCellEffects fx;
   fx.grain_growth = effects[0] != 0.0;
   fx.grain.n = effects[1];

@@ -105,6 +105,67 @@ void test_lag_and_grain_samples()
   CHECK_CLOSE(out2[0].T, 1300.0 - b * 120.0 * (1.0 - std::exp(-1000.0 / 120.0)), 1e-10);
 }
 
+// the final stage by hand: 1 up to rho_c, linear to 0 at full density, 0 beyond (A73)
+void test_pore_closure_factor()
+{
+  CHECK(pore_closure_factor(0.5, 0.92) == 1.0);
+  CHECK(pore_closure_factor(0.92, 0.92) == 1.0);
+  CHECK_CLOSE(pore_closure_factor(0.96, 0.92), 0.5, 1e-12);
+  CHECK(pore_closure_factor(1.0, 0.92) == 0.0);
+  CHECK(pore_closure_factor(1.2, 0.92) == 0.0);
+  CHECK(*check_closure_density(1.0) != 0 && *check_closure_density(0.0) != 0 && *check_closure_density(0.9) == 0);
+}
+
+// the adhesive overlap carries F_c + F_s at the neck it gives (A74), by hand for a 10 nm pair
+void test_adhesive_overlap_by_hand()
+{
+  const double v[N_CONSTANTS] = {1.327e-29, 2.6e4, 500e3, 0.5e-9, 1.0, 150.0, 1073.15, 1.0, 0.01};
+  const PairConstants p = fold_constants(v);
+  const double r = 5e-9, reff = r / 2, K = 4.0 / 3.0 * 1.1e11 * std::sqrt(reff);
+  for (int k = 0; k < 3; ++k) {
+    const double u = k == 0 ? 0.0 : k == 1 ? 1e-11 : 1e-10;
+    const double weight = k == 2 ? 1.8 : 1.0;
+    const double w = adhesive_overlap(p, K, reff, r, u, u > 0 ? K * std::pow(u, 1.5) : 0.0, weight);
+    const double a = std::max(std::sqrt(0.5 * r * w), 0.01 * r);
+    const double Fs = PI * 1.0 * (4 * reff * (1 - std::cos(75 * PI / 180)) + a * std::sin(75 * PI / 180));
+    CHECK_CLOSE(K * std::pow(w, 1.5), K * std::pow(u, 1.5) + Fs / weight, 1e-10);
+  }
+}
+
+// a start of sintering adds no strain: the density right after T_act is the density before (A74)
+void test_no_jump_at_activation()
+{
+  // a 10 nm powder: the driving force's Hertz indentation (F_s/K)^(2/3) / l ~ 1.3 % strain, +0.024
+  // in density; D0gb 1e-12 m^2/s: the necks' flow in 1 ms is below 1e-4 in density
+  UnitCellSystem s = alumina();
+  const double v[N_CONSTANTS] = {8.47e-30, 1e-12, 389e3, 0.5e-9, 1.28, 127.0, 1172.15, 1.0, 0.01};
+  s.pairs[0].constants = fold_constants(v);
+  s.pairs[0].ri = s.pairs[0].rj = 5e-9;
+  s.particle_volume = 4.0 / 3.0 * PI * 1.25e-25;
+  UnitCellModel m(s, UnitCellEffects(), UnitCellControl());
+  // 1172.15 K reached at t = 1000 s (1 K/s from 172.15 K); samples 1 ms either side
+  std::vector<double> t;
+  t.push_back(999.999);
+  t.push_back(1000.001);
+  std::vector<UnitCellSample> out;
+  CHECK(m.run(program("temperature", "K", true, 2000.0, 172.15, 2172.15), program("pressure", "Pa", false, 2000.0, 0, 0), t, out).empty());
+  CHECK(out[0].rho == RHO_G);
+  CHECK_NEAR(out[1].rho, RHO_G, 0.0, 2e-3);
+}
+
+// a run that cannot finish stops after MAX_STEPS with the time and each pair's state
+void test_bounded_run()
+{
+  UnitCellControl c;
+  c.max_step = 1e-6;                              // 3000 s in steps of 1 us: far beyond MAX_STEPS
+  UnitCellModel m(alumina(), UnitCellEffects(), c);
+  std::vector<double> t(1, 3000.0);
+  std::vector<UnitCellSample> out;
+  const std::string e = m.run(program("temperature", "K", true, 3000.0, 1200.0, 1300.0), program("pressure", "Pa", false, 3000.0, 0, 0), t, out);
+  CHECK_CONTAINS(e, "did not finish in 400000 steps");
+  CHECK_CONTAINS(e, "pair 1-1: sintering");
+}
+
 void test_checks()
 {
   UnitCellSystem s = alumina();
@@ -126,5 +187,9 @@ int main()
   test_pressureless_below_activation_stays_green();
   test_lag_and_grain_samples();
   test_checks();
+  test_pore_closure_factor();
+  test_adhesive_overlap_by_hand();
+  test_no_jump_at_activation();
+  test_bounded_run();
   return check::report("test_unit_cell_model");
 }

@@ -19,10 +19,11 @@ import pandas as pd
 
 from .. import materials as material_tables
 from .effects import resolve
-from .params import check_params, pair_diffusion
+from .params import check_params, pair_constant, pair_diffusion
 from .schedule import KELVIN, Schedule
 
-__all__ = ["ReducedSystem", "simulate_reduced", "kernel_library", "GERMAN_Z_SLOPE"]
+__all__ = ["ReducedSystem", "simulate_reduced", "kernel_library", "with_params", "default_closure_density",
+           "GERMAN_Z_SLOPE"]
 
 KERNEL_NAME = "libsinter_kernel.so"
 GERMAN_Z_SLOPE = 11.0          # Z = 2 + 11 rho^2 (German 2014), as unit_cell_model.h
@@ -48,6 +49,7 @@ def kernel_library() -> ctypes.CDLL:
             lib.sinter_kernel_constant_name.restype = ctypes.c_char_p
             lib.sinter_kernel_constant_name.argtypes = [ctypes.c_int]
             lib.sinter_kernel_run.restype = ctypes.c_int
+            lib.sinter_kernel_default_closure_density.restype = ctypes.c_double
             _lib = lib
             return lib
     raise FileNotFoundError("ERROR: no reduced-model kernel " + KERNEL_NAME + " (tried: " + ", ".join(map(str, tried))
@@ -171,8 +173,25 @@ def _constants_row(lib, table, params, i, j) -> list[float]:
             raise RuntimeError(f"kernel constant {prop} has no material-table key (materials.SINTER_KEYS)")
         else:
             key = by_property[prop]
-            row.append(D0 if key == "D0" else dH if key == "dH" else float(table.pair(key, i, j)))
+            row.append(D0 if key == "D0" else dH if key == "dH" else pair_constant(table, params, key, i, j))
     return row
+
+
+def default_closure_density() -> float:
+    """The final stage's closure density rho_c when ``params`` give none (pore_closure.h, A73)."""
+    return float(kernel_library().sinter_kernel_default_closure_density())
+
+
+def with_params(system: ReducedSystem, params: dict) -> ReducedSystem:
+    """``system`` with the powder's parameters of ``params`` applied: ``green_density`` (the
+    coordination shifted with it, A54) and ``diameter_um_I``."""
+    g = float(params.get("green_density", system.green_density))
+    d = tuple(float(params[f"diameter_um_{t}"]) * 1e-6 if f"diameter_um_{t}" in params else dm
+              for t, dm in zip(system.types, system.diameters_m))
+    if g == system.green_density and d == system.diameters_m:
+        return system
+    return ReducedSystem(system.table, system.types, d, system.volume_fractions, g,
+                         system.green_coordination + GERMAN_Z_SLOPE * (g ** 2 - system.green_density ** 2))
 
 
 def effect_vector(effects: dict) -> list[float]:
@@ -197,10 +216,8 @@ def simulate_reduced(schedule: Schedule, system: ReducedSystem, params: dict | N
         raise ValueError("schedule must be a liggghts_sinter.loop.schedule.Schedule")
     params = check_params(params, system.types)
     lib = kernel_library()
-    if "green_density" in params:
-        system = ReducedSystem(system.table, system.types, system.diameters_m, system.volume_fractions,
-                               float(params["green_density"]),
-                               system.green_coordination + GERMAN_Z_SLOPE * (params["green_density"] ** 2 - system.green_density ** 2))
+    system = with_params(system, params)
+    closure = float(params.get("closure_density", default_closure_density()))
     times = np.linspace(0.0, schedule.end_s, 201) if times_s is None else np.asarray(times_s, dtype=float).ravel()
     if times.size == 0 or not np.all(np.isfinite(times)) or times.min() < 0 or np.any(np.diff(times) < 0):
         raise ValueError("times_s must be finite, >= 0 and sorted")
@@ -219,7 +236,7 @@ def simulate_reduced(schedule: Schedule, system: ReducedSystem, params: dict | N
     rc = lib.sinter_kernel_run(
         ctypes.c_int(tT.size), dbl(tT), dbl(TC + KELVIN), ctypes.c_int(tp.size), dbl(tp), dbl(pM * 1e6),
         ctypes.c_int(npairs), dbl(rows), dbl(geo), ctypes.c_double(system.particle_volume()),
-        ctypes.c_double(system.green_density), ctypes.c_double(system.green_coordination),
+        ctypes.c_double(system.green_density), ctypes.c_double(system.green_coordination), ctypes.c_double(closure),
         dbl(effect_vector(effects)), dbl([max_step_s, max_neck_change, max_strain_step]),
         ctypes.c_int(times.size), dbl(times), out, msg, ctypes.c_int(len(msg)))
     if rc != 0:
