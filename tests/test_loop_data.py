@@ -63,11 +63,11 @@ def test_dataset_times_from_the_ramp(tmp_path):
 
 
 @pytest.mark.parametrize("csv, curve, words", [
-    ("temperature_C,relative_density\n1000,0.6\n1150,0.7\n", {}, "m.csv, line 3: temperature_C 1150 is outside the schedule"),
+    ("temperature_C,relative_density\n1000,0.6\n1150,0.7\n", {}, "m.csv, line 3: temperature_C 1150 is outside the program"),
     ("temperature_C,relative_density\n1000,0.6\n990,0.7\n", {"T_start_C": 980.0}, "m.csv, line 3: temperature_C does not increase"),
-    (HEADER + "0,1000,0.6\n900,1090,0.7\n", {}, "m.csv, line 3: time_s 900 is outside the schedule"),
-    (HEADER + "0,1000,0.6\n60,1050,0.7\n", {}, "m.csv, line 3: temperature_C 1050 at time_s 60 differs from the schedule"),
-    ("temperature_C,relative_density\n1000,0.6\n", {"rate_K_per_min": 0.0}, "rate_K_per_min = 0.0 must be > 0"),
+    (HEADER + "0,1000,0.6\n900,1090,0.7\n", {}, "m.csv, line 3: time_s 900 is outside the program"),
+    (HEADER + "0,1000,0.6\n60,1050,0.7\n", {}, "m.csv, line 3: temperature_C 1050 at time_s 60 differs from the program"),
+    ("temperature_C,relative_density\n1000,0.6\n", {"rate_K_per_min": 0.0}, "rate_K_per_min = 0.0 must be in (0, 1e4] K/min"),
     ("temperature_C,relative_density\n1000,0.6\n", {"colour": '"red"'}, "unknown key(s) colour"),
 ])
 def test_bad_dataset_stops_with_one_error(tmp_path, capsys, csv, curve, words):
@@ -79,7 +79,7 @@ def test_bad_dataset_stops_with_one_error(tmp_path, capsys, csv, curve, words):
 
 
 def test_missing_dataset_keys_and_files(tmp_path):
-    with pytest.raises(ValueError, match="missing green_density"):
+    with pytest.raises(ValueError, match="needs a green_density"):
         load_dataset(write(tmp_path / "d.toml", dataset_text().replace("green_density = 0.6\n", "")))
     with pytest.raises(ValueError, match="file 'nope.csv' not found"):
         load_dataset(write(tmp_path / "d.toml", dataset_text(csv="nope.csv")))

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 
 def _fail(exc) -> int:
@@ -333,10 +334,15 @@ def _loop_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("dataset", metavar="DATASET.toml", help="dataset description (e.g. examples/measured/alumina/dataset.toml)")
     p.add_argument("--out", required=True, help="output folder (report.md, figures, CSVs)")
     p.add_argument("--fit", type=_names, metavar="CURVES",
-                   help="curves to calibrate on, by heating rate or label, e.g. 5,20 (default: all but the middle rate)")
+                   help="curves to calibrate on, by label or (where unique) heating rate, e.g. 5,20 (default: all but "
+                        "the middle rate of three or more curves, else all)")
     p.add_argument("--validate", type=_names, metavar="CURVES", help="held-out curves (default: the others)")
+    p.add_argument("--validate-blocks", type=int, default=None, metavar="N",
+                   help="with fewer than three fitted curves, the held-out gate leaves out each of N blocks (in time) of "
+                        "every fitted curve in turn (default 3; 0: none, then only --validate curves are held out)")
     p.add_argument("--params", type=_names, metavar="NAMES",
-                   help="parameters to calibrate (default dH_gb,log10_dD0_ref,green_density; the pair suffix is added)")
+                   help="parameters to calibrate (default dH_gb,log10_dD0_ref,green_density; also T_act, psi, "
+                        "diameter_um, closure_density, EFFECT__PARAM; the pair suffix is added)")
     p.add_argument("--effects", type=_names, default=["all"], metavar="all|NAMES",
                    help="candidate effects to try (default: all of data/effects.toml that apply)")
     p.add_argument("--max-effects", type=int, default=2, help="at most this many effects switched on (default 2)")
@@ -375,6 +381,21 @@ def _loop(args) -> int:
     from .loop.select import run_loop
     try:
         ds = load_dataset(args.dataset)
+        if args.max_effects < 0:
+            raise ValueError(f"--max-effects must be >= 0, got {args.max_effects}")
+        if args.max_nfev < 10:
+            raise ValueError(f"--max-nfev must be >= 10 (model evaluations per fit), got {args.max_nfev}")
+        if args.posterior < 0:
+            raise ValueError(f"--posterior must be >= 0 (emcee steps; 0: none), got {args.posterior}")
+        if args.validate_blocks is not None and args.validate_blocks < 0:
+            raise ValueError(f"--validate-blocks must be >= 0, got {args.validate_blocks}")
+        out = Path(args.out)
+        if out.exists() and not out.is_dir():
+            raise ValueError(f"--out {args.out}: exists and is not a folder")
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise ValueError(f"--out {args.out}: cannot create the folder ({exc.strerror})") from None
         if args.dem_confirm < 0:
             raise ValueError(f"--dem-confirm must be >= 0 (0: no DEM stage), got {args.dem_confirm}")
         if args.dem_jobs < 1:
@@ -397,7 +418,7 @@ def _loop(args) -> int:
                 raise FileNotFoundError(f"{exc} (the loop's DEM stage; --dem-confirm 0 skips it)") from None
         res = run_loop(ds, fit=args.fit, validate=args.validate, params=args.params,
                        effects="all" if args.effects == ["all"] else args.effects, max_effects=args.max_effects,
-                       max_nfev=args.max_nfev,
+                       max_nfev=args.max_nfev, blocks=args.validate_blocks,
                        posterior={"steps": args.posterior} if args.posterior > 0 else None)
         stage = None
         if args.dem_confirm > 0:

@@ -351,7 +351,7 @@ def dem_confirm(result, scale: float, out_dir, seed: int = 4, ranks: int = 1, jo
         for name, fit in fits.items():
             dems = [r.curve_df for c in fit_curves for r in stage.runs if r.model == name and r.step == step and r.curve == c.label]
             new, rmse = refit_step(ds, fit_curves, fit, dems, mapped[name], start_values(ds, fit.values["T_ref_K"]),
-                                   noise=ds.noise)
+                                   noise=ds.sigma)
             varied = {v: float(new.values[v]) for v in new.result.var_names}
             stage.mapping[name].setdefault("refits", []).append(dict(values={v: float(mapped[name][v]) for v in varied},
                                                                     dem_rmse=rmse))

@@ -1,7 +1,8 @@
 """A measured dataset: a description file (TOML) naming the material system, the powder, the
-green density, the noise level and, per curve, its CSV and its schedule.
+green density, the noise level and, per curve, its CSV and its furnace program.
 
-Format (``examples/measured/*/dataset.toml``; paths relative to the description file)::
+Format (``examples/measured/*/dataset.toml``; paths relative to the description file; the keys
+and their meaning: :data:`DATASET_KEYS`, :data:`CURVE_KEYS`; docs "Your own data")::
 
     [dataset]
     name = "..."                      # what it is
@@ -9,23 +10,37 @@ Format (``examples/measured/*/dataset.toml``; paths relative to the description 
     material = "../../materials/alumina.toml"
     types = [1]                       # particle types of the table in the powder
     diameters_um = [0.3]              # mean particle diameter per type [um]
-    volume_fractions = [1.0]          # per type (optional for one type)
-    green_density = 0.587             # relative density at the start of the schedule
-    noise = 0.005                     # 1-sigma of a point in relative density (optional: estimated)
-    kind = "digitised"                # "digitised" | "dilatometer" | "model" (how the points were made)
-    data_dir = "../../../../shared/data/measured"   # folder of the CSVs (optional, default: here)
+    green_density = 0.587             # relative density at the start (a curve may give its own)
+    noise = 0.005                     # 1-sigma of a point (optional; see Dataset.sigma)
+    kind = "digitised"                # "digitised" | "dilatometer" | "model"
 
-    [[curve]]
+    [[curve]]                         # a constant-rate ramp (then an optional hold)
     file = "alumina_5Cpm.csv"
-    label = "5 C/min"                 # optional (default: the file name)
-    T_start_C = 1000.0                # schedule: constant heating from T_start_C to T_end_C
+    T_start_C = 1000.0
     T_end_C = 1525.0
     rate_K_per_min = 5.0
-    hold_min = 0.0                    # optional hold at T_end_C
-    pressure_MPa = 0.0                # optional (0 = pressureless)
 
-Points without ``time_s`` lie on the heating ramp: t = (T - T_start_C) / rate. Every problem
-raises ``ValueError`` naming the file (and the CSV line where a point is outside its schedule).
+    [[curve]]                         # isothermal: a hold at T_start_C
+    file = "iso.csv"
+    T_start_C = 1450.0
+    hold_min = 120.0
+
+    [[curve]]                         # segments: ramps, holds, pressure steps
+    file = "hp.csv"
+    T_start_C = 20.0
+    segments = [{to_C = 1400, rate_K_per_min = 20, pressure_MPa = 30}, {hold_min = 30}]
+
+    [[curve]]                         # the curve's own time_s, temperature_C[, pressure_MPa] record
+    file = "furnace.csv"
+    program = "measured"
+
+    [[curve]]                         # a raw dilatometer record (time, T, dL): readers.dilatometer
+    file = "run1.csv"
+    dilatometer = {L0_mm = 12.0, alpha_per_K = 0.0}
+
+Points without ``time_s`` lie on a program whose temperature rises throughout: t from T. Every
+problem raises ``ValueError`` naming the file (and the CSV line where a point is outside its
+program).
 """
 from __future__ import annotations
 
@@ -36,10 +51,15 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ..readers.dilatometer import read_dilatometer
 from ..readers.measured import read_measured_curve
 
-__all__ = ["Curve", "Dataset", "load_dataset", "DATASET_KEYS", "CURVE_KEYS", "DATA_KINDS"]
+__all__ = ["Curve", "Dataset", "load_dataset", "DATASET_KEYS", "CURVE_KEYS", "DILATOMETER_KEYS", "DATA_KINDS",
+           "MAX_POINTS", "DEFAULT_NOISE"]
 
+DEFAULT_NOISE = 0.005          # 1-sigma of a point when nothing else says (digitised, A59)
+MAX_POINTS = 400               # points of a curve fitted at most (evenly in time, A75)
+DATA_KINDS = ("digitised", "dilatometer", "model")
 # key -> (required, meaning)
 DATASET_KEYS = {
     "name": (True, "what the dataset is"), "source": (True, "citation of the measurements"),
@@ -47,19 +67,30 @@ DATASET_KEYS = {
     "types": (True, "particle types of the material table in the powder"),
     "diameters_um": (True, "mean particle diameter per type [um]"),
     "volume_fractions": (False, "volume fraction per type"),
-    "green_density": (True, "relative density at the start of the schedule"),
+    "green_density": (False, "relative density at the start of every curve that gives none"),
     "noise": (False, "1-sigma of a point in relative density"),
-    "kind": (True, "how the points were made: " + ", ".join(("digitised", "dilatometer", "model"))),
+    "kind": (True, "how the points were made: " + ", ".join(DATA_KINDS)),
     "data_dir": (False, "folder of the CSV files, relative to this file"),
+    "uncertainty": (False, "1-sigma of declared values, e.g. {green_density = 0.01, T_act_11 = 50.0}: priors of the fit"),
 }
 CURVE_KEYS = {
     "file": (True, "CSV file of the curve"), "label": (False, "name of the curve"),
-    "T_start_C": (True, "start temperature of the schedule [degC]"),
-    "T_end_C": (True, "end temperature of the heating ramp [degC]"),
-    "rate_K_per_min": (True, "heating rate [K/min]"), "hold_min": (False, "hold at T_end_C [min]"),
-    "pressure_MPa": (False, "applied pressure [MPa] (0 = pressureless)"),
+    "green_density": (False, "relative density at the start of this curve (default: the dataset's)"),
+    "T_start_C": (False, "start temperature of the program [degC]"),
+    "T_end_C": (False, "end temperature of a constant-rate ramp [degC]"),
+    "rate_K_per_min": (False, "heating (or cooling) rate of that ramp [K/min]"),
+    "hold_min": (False, "hold after the ramp, or the whole program of an isothermal curve [min]"),
+    "pressure_MPa": (False, "punch pressure at the start [MPa] (0 = pressureless)"),
+    "segments": (False, "the program as ramps {to_C, rate_K_per_min} and holds {hold_min}, each with an optional pressure_MPa"),
+    "program": (False, '"measured": the CSV\'s time_s, temperature_C[, pressure_MPa] columns are the furnace program'),
+    "program_tolerance_K": (False, "a measured program follows the record within this [K] (default: from its noise)"),
+    "dilatometer": (False, "a raw dilatometer record: {L0_mm, alpha_per_K, baseline}"),
+    "max_points": (False, f"at most this many points are fitted, evenly in time (default {MAX_POINTS})"),
 }
-DATA_KINDS = ("digitised", "dilatometer", "model")
+DILATOMETER_KEYS = {"L0_mm": (True, "initial specimen length [mm]"),
+                    "alpha_per_K": (False, "thermal expansion to subtract, L0 alpha (T - T_first) [1/K] (default 0: none)"),
+                    "baseline": (False, "calibration run of the instrument (temperature, dL) to subtract")}
+_RAMP_KEYS = ("T_end_C", "rate_K_per_min", "hold_min")
 
 
 @dataclass
@@ -67,8 +98,12 @@ class Curve:
     label: str
     path: Path
     schedule: object            # loop.schedule.Schedule
-    rate_K_per_min: float
+    rate_K_per_min: float | None    # the program's first ramp rate (None: no ramp)
     data: pd.DataFrame          # time_s, temperature_C, relative_density, pressure_MPa (time filled in)
+    green_density: float = 0.6
+    program: str = "ramp"       # "ramp" | "hold" | "segments" | "measured"
+    notes: list = field(default_factory=list)    # what the reading did (for the report)
+    noise_estimate: float | None = None          # from a dense record's rows (dilatometer)
 
 
 @dataclass
@@ -84,14 +119,39 @@ class Dataset:
     noise: float | None
     kind: str
     curves: list = field(default_factory=list)
+    uncertainty: dict = field(default_factory=dict)     # name -> declared 1-sigma (priors, A76)
 
     def curve(self, key) -> Curve:
-        """A curve by label or by heating rate (a number or its text, e.g. "5")."""
+        """A curve by label, or by heating rate (a number or its text, e.g. "5") where only one
+        curve has that rate; ValueError when none matches or the rate is ambiguous."""
         for c in self.curves:
-            if key == c.label or _same_rate(key, c.rate_K_per_min):
+            if key == c.label:
                 return c
-        raise ValueError(f"{self.path}: no curve {key!r} (curves: "
-                         + ", ".join(f"{c.label} ({c.rate_K_per_min:g} K/min)" for c in self.curves) + ")")
+        by_rate = [c for c in self.curves if c.rate_K_per_min is not None and _same_rate(key, c.rate_K_per_min)]
+        if len(by_rate) == 1:
+            return by_rate[0]
+        listing = ", ".join(f"{c.label!r}" + (f" ({c.rate_K_per_min:g} K/min)" if c.rate_K_per_min else "")
+                            for c in self.curves)
+        if by_rate:
+            raise ValueError(f"{self.path}: {len(by_rate)} curves have the rate {key} K/min "
+                             f"({', '.join(repr(c.label) for c in by_rate)}): name the curve by its label")
+        raise ValueError(f"{self.path}: no curve {key!r} (curves: {listing})")
+
+    @property
+    def sigma(self) -> float:
+        """1-sigma of a point: the declared noise; else, for dilatometer records, the largest of
+        their curves' noise estimated from the rows; else DEFAULT_NOISE (A59, A75)."""
+        return self.noise or self._estimated_noise() or DEFAULT_NOISE
+
+    @property
+    def noise_source(self) -> str:
+        if self.noise:
+            return "declared"
+        return "estimated from the records' rows" if self._estimated_noise() else "default, none declared"
+
+    def _estimated_noise(self) -> float | None:
+        est = [c.noise_estimate for c in self.curves if c.noise_estimate]
+        return max(est) if est else None
 
     def system(self):
         """The reduced model's system of this powder (loop-kernel's ReducedSystem)."""
@@ -119,9 +179,21 @@ def _same_rate(key, rate: float) -> bool:
 def _number(path, where: str, key: str, value, check=lambda x: True, allowed: str = "") -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ValueError(f"{path}: {where} {key} = {value!r} is not a number")
-    if not check(float(value)):
-        raise ValueError(f"{path}: {where} {key} = {value!r} must be {allowed}")
+    if not np.isfinite(value) or not check(float(value)):
+        raise ValueError(f"{path}: {where} {key} = {value!r} must be {allowed or 'a finite number'}")
     return float(value)
+
+
+def _numbers(path, where: str, key: str, value, check, allowed: str) -> tuple:
+    if not isinstance(value, list):
+        raise ValueError(f"{path}: {where} {key} = {value!r} must be a list, e.g. {key} = [{value!r}]")
+    return tuple(_number(path, where, key, x, check, allowed) for x in value)
+
+
+def _text(path, where: str, key: str, value) -> str:
+    if not isinstance(value, str):
+        raise ValueError(f"{path}: {where} {key} = {value!r} must be a text in quotes")
+    return value
 
 
 def _check_keys(path, where: str, table: dict, keys: dict) -> None:
@@ -135,8 +207,9 @@ def _check_keys(path, where: str, table: dict, keys: dict) -> None:
 
 def load_dataset(path) -> Dataset:
     """Read and check a dataset description and every curve it names (``ValueError`` / ReadError)."""
-    from .schedule import Schedule
     path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"{path}: is a folder; give the dataset description file (e.g. {path / 'dataset.toml'})")
     try:
         with open(path, "rb") as f:
             doc = tomllib.load(f)
@@ -149,69 +222,200 @@ def load_dataset(path) -> Dataset:
         raise ValueError(f"{path}: needs a [dataset] table and [[curve]] entries"
                          + (f"; unknown section(s) {', '.join(extra)}" if extra else ""))
     d = doc["dataset"]
+    if not isinstance(d, dict):
+        raise ValueError(f"{path}: dataset must be a table [dataset]")
     _check_keys(path, "[dataset]", d, DATASET_KEYS)
     here = path.parent
-    material = (here / d["material"]).resolve()
+    where = "[dataset]"
+    material = (here / _text(path, where, "material", d["material"])).resolve()
     if not material.is_file():
         raise ValueError(f"{path}: [dataset] material {d['material']!r} not found ({material})")
-    types = tuple(int(_number(path, "[dataset]", "types", t, lambda x: x == int(x) and x >= 1, "an integer >= 1"))
-                  for t in d["types"])
-    diam = tuple(_number(path, "[dataset]", "diameters_um", x, lambda x: x > 0, "> 0") for x in d["diameters_um"])
-    fracs = tuple(_number(path, "[dataset]", "volume_fractions", x, lambda x: 0 < x <= 1, "in (0, 1]")
-                  for x in d.get("volume_fractions", [1.0] if len(types) == 1 else []))
+    types = tuple(int(x) for x in _numbers(path, where, "types", d["types"], lambda x: x == int(x) and x >= 1,
+                                           "an integer >= 1"))
+    diam = _numbers(path, where, "diameters_um", d["diameters_um"], lambda x: 1e-3 <= x <= 1e4, "in [0.001, 1e4] um")
+    fracs = _numbers(path, where, "volume_fractions", d.get("volume_fractions", [1.0] if len(types) == 1 else []),
+                     lambda x: 0 < x <= 1, "in (0, 1]")
     if not types or len(diam) != len(types) or len(fracs) != len(types):
         raise ValueError(f"{path}: [dataset] types, diameters_um and volume_fractions need one value per type "
                          f"(got {len(types)}, {len(diam)}, {len(fracs)})")
     if abs(sum(fracs) - 1) > 1e-6:
         raise ValueError(f"{path}: [dataset] volume_fractions must add up to 1 (got {sum(fracs):g})")
-    green = _number(path, "[dataset]", "green_density", d["green_density"], lambda x: 0 < x < 1, "in (0, 1)")
-    noise = (_number(path, "[dataset]", "noise", d["noise"], lambda x: x > 0, "> 0") if "noise" in d else None)
-    if d["kind"] not in DATA_KINDS:
-        raise ValueError(f"{path}: [dataset] kind = {d['kind']!r} must be one of {', '.join(DATA_KINDS)}")
-    data_dir = (here / d.get("data_dir", ".")).resolve()
-    ds = Dataset(path, str(d["name"]), str(d["source"]), material, types, diam, fracs, green, noise, d["kind"])
+    green_ok, green_allowed = (lambda x: 0.3 <= x < 0.95), "in [0.3, 0.95) (a relative density, not percent)"
+    green = (_number(path, where, "green_density", d["green_density"], green_ok, green_allowed)
+             if "green_density" in d else None)
+    noise = (_number(path, where, "noise", d["noise"], lambda x: 0 < x <= 0.1, "in (0, 0.1] (relative density)")
+             if "noise" in d else None)
+    kind = _text(path, where, "kind", d["kind"])
+    if kind not in DATA_KINDS:
+        raise ValueError(f"{path}: [dataset] kind = {kind!r} must be one of {', '.join(DATA_KINDS)}")
+    data_dir = (here / _text(path, where, "data_dir", d.get("data_dir", "."))).resolve()
     if not isinstance(doc["curve"], list) or not doc["curve"]:
         raise ValueError(f"{path}: needs at least one [[curve]]")
+    curves = []
     for i, c in enumerate(doc["curve"], 1):
         where = f"[[curve]] {i}"
+        if not isinstance(c, dict):
+            raise ValueError(f"{path}: {where} must be a table")
         _check_keys(path, where, c, CURVE_KEYS)
-        csv = data_dir / c["file"]
-        if not csv.is_file():
-            raise ValueError(f"{path}: {where} file {c['file']!r} not found ({csv.resolve()})")
-        T0 = _number(path, where, "T_start_C", c["T_start_C"])
-        T1 = _number(path, where, "T_end_C", c["T_end_C"], lambda x: x > T0, f"> T_start_C ({T0:g})")
-        rate = _number(path, where, "rate_K_per_min", c["rate_K_per_min"], lambda x: x > 0, "> 0")
-        hold = _number(path, where, "hold_min", c.get("hold_min", 0.0), lambda x: x >= 0, ">= 0")
-        p = _number(path, where, "pressure_MPa", c.get("pressure_MPa", 0.0), lambda x: x >= 0, ">= 0")
-        try:
-            schedule = Schedule.constant_rate(T0, T1, rate, hold_min=hold, pressure_MPa=p)
-        except ValueError as exc:
-            raise ValueError(f"{path}: {where}: {exc}") from None
-        label = str(c.get("label", Path(c["file"]).stem))
-        data = _on_schedule(read_measured_curve(csv), csv, path, label, schedule, T0, T1, rate, p)
-        ds.curves.append(Curve(label, csv, schedule, rate, data))
-    labels = [c.label for c in ds.curves]
+        g = _number(path, where, "green_density", c["green_density"], green_ok, green_allowed) \
+            if "green_density" in c else green
+        if g is None:
+            raise ValueError(f"{path}: {where} needs a green_density (or [dataset] green_density for every curve)")
+        curves.append(_curve(path, where, c, data_dir, g))
+    labels = [c.label for c in curves]
     if len(set(labels)) != len(labels):
         raise ValueError(f"{path}: curve labels must differ (got {', '.join(labels)})")
-    return ds
+    unc = d.get("uncertainty", {})
+    if not isinstance(unc, dict):
+        raise ValueError(f"{path}: [dataset] uncertainty must be a table, e.g. uncertainty = {{green_density = 0.01}}")
+    unc = {str(k): _number(path, "[dataset] uncertainty", k, v, lambda x: x > 0, "> 0") for k, v in unc.items()}
+    return Dataset(path, str(d["name"]), str(d["source"]), material, types, diam, fracs,
+                   green if green is not None else curves[0].green_density, noise, kind, curves, unc)
 
 
-def _on_schedule(df: pd.DataFrame, csv: Path, desc: Path, label: str, schedule, T0, T1, rate, p) -> pd.DataFrame:
-    """Fill in the process time of points without one (on the ramp) and check that the schedule
-    covers every point: its temperature range, its duration, its pressure."""
+def _curve(path: Path, where: str, c: dict, data_dir: Path, green: float) -> Curve:
+    from ..readers.common import ReadError
+    file = _text(path, where, "file", c["file"])
+    csv = data_dir / file
+    if csv.is_dir():
+        raise ValueError(f"{path}: {where} file {file!r} is a folder ({csv.resolve()}), not a CSV")
+    if not csv.is_file():
+        raise ValueError(f"{path}: {where} file {file!r} not found ({csv.resolve()})")
+    label = str(c.get("label", Path(file).stem))
+    notes, noise = [], None
+    if "dilatometer" in c:
+        dil = c["dilatometer"]
+        if not isinstance(dil, dict):
+            raise ValueError(f"{path}: {where} dilatometer must be a table, e.g. dilatometer = {{L0_mm = 12.0}}")
+        _check_keys(path, f"{where} dilatometer", dil, DILATOMETER_KEYS)
+        base = dil.get("baseline")
+        if base is not None:
+            base = data_dir / _text(path, where, "dilatometer baseline", base)
+            if not base.is_file():
+                raise ValueError(f"{path}: {where} dilatometer baseline {dil['baseline']!r} not found ({base.resolve()})")
+        try:
+            data = read_dilatometer(csv, dil["L0_mm"], green, dil.get("alpha_per_K", 0.0), base)
+        except ReadError as exc:
+            raise ValueError(str(exc)) from None
+        rho = data.relative_density.to_numpy()
+        if rho.size >= 20:       # dense rows: the noise from their second differences (robust)
+            d2 = np.diff(rho, 2)
+            noise = float(np.median(np.abs(d2 - np.median(d2)))) / 0.6745 / np.sqrt(6.0) or None
+        alpha = dil.get("alpha_per_K", 0.0)
+        notes.append(f"density from the dilatometer's dL (L0 {dil['L0_mm']:g} mm, green density {green:g} at the first row; "
+                     + ("corrections: " + ", ".join(x for x in (f"expansion {alpha:g} /K subtracted" if alpha else "",
+                                                                  f"baseline {Path(base).name} subtracted" if base else "") if x)
+                        if alpha or base else "no expansion correction: an expansion left in is a candidate effect") + ")")
+    else:
+        data = read_measured_curve(csv)
+    schedule, kind, rate = _program(path, where, c, data)
+    if kind == "measured":
+        notes.append(f"program: the measured record, followed within {schedule.record_tolerance_K:.2g} K "
+                     f"({schedule.temperature_points[0].size} breakpoints from {len(data)} rows)")
+    data = _on_schedule(data, csv, path, label, schedule, kind, "pressure_MPa" in _columns(csv))
+    n_max = int(_number(path, where, "max_points", c.get("max_points", MAX_POINTS), lambda x: x == int(x) and x >= 3,
+                        "an integer >= 3"))
+    if len(data) > n_max:
+        t = data.time_s.to_numpy()
+        keep = np.unique(np.searchsorted(t, np.linspace(t[0], t[-1], n_max)).clip(0, len(t) - 1))
+        notes.append(f"{keep.size} of {len(data)} rows fitted (evenly in time; max_points {n_max})")
+        data = data.iloc[keep].reset_index(drop=True)
+    return Curve(label, csv, schedule, rate, data, green, kind, notes, noise)
+
+
+def _columns(csv: Path) -> list[str]:
+    try:
+        return [x.strip() for x in pd.read_csv(csv, nrows=0, comment="#", sep=None, engine="python").columns]
+    except (ValueError, OSError):
+        return []
+
+
+def _program(path: Path, where: str, c: dict, data: pd.DataFrame):
+    """(Schedule, kind, first ramp rate) of a curve's program keys."""
+    from .schedule import Schedule
+    has = lambda *keys: [k for k in keys if k in c]   # noqa: E731
+    p0 = _number(path, where, "pressure_MPa", c.get("pressure_MPa", 0.0), lambda x: 0 <= x <= 1e4, "in [0, 1e4] MPa")
+    try:
+        if "program" in c:
+            if c["program"] != "measured":
+                raise ValueError(f"program = {c['program']!r}: the only named program is \"measured\" "
+                                 "(else give T_start_C with a ramp, a hold or segments)")
+            clash = has("T_start_C", "segments", *_RAMP_KEYS, "pressure_MPa")
+            if clash:
+                raise ValueError(f"program = \"measured\" takes the program from the record: remove {', '.join(clash)}")
+            return _measured(path, where, c, data)
+        if "T_start_C" not in c:
+            if "program_tolerance_K" in c or (data.time_s.notna().all() and not has("segments", *_RAMP_KEYS)):
+                return _measured(path, where, c, data)
+            raise ValueError("needs a program: T_start_C with T_end_C and rate_K_per_min (a ramp), T_start_C with "
+                             "hold_min (isothermal), T_start_C with segments, or program = \"measured\" (a CSV with time_s)")
+        T0 = _number(path, where, "T_start_C", c["T_start_C"], lambda x: -273.15 < x <= 4700, "in (-273.15, 4700] degC")
+        if "program_tolerance_K" in c:
+            raise ValueError("program_tolerance_K belongs to program = \"measured\"")
+        if "segments" in c:
+            clash = has(*_RAMP_KEYS)
+            if clash:
+                raise ValueError(f"segments is the whole program: remove {', '.join(clash)}")
+            s = Schedule.from_segments(T0, c["segments"], p0)
+            ramps = [seg for seg in c["segments"] if isinstance(seg, dict) and "rate_K_per_min" in seg]
+            return s, "segments", (float(ramps[0]["rate_K_per_min"]) if ramps else None)
+        hold = _number(path, where, "hold_min", c.get("hold_min", 0.0), lambda x: x >= 0, ">= 0")
+        if "T_end_C" not in c and "rate_K_per_min" not in c or c.get("T_end_C") == T0:
+            if "rate_K_per_min" in c:
+                raise ValueError(f"rate_K_per_min without a ramp: T_end_C is missing or equals T_start_C ({T0:g})")
+            if not hold > 0:
+                raise ValueError("an isothermal curve (no T_end_C) needs hold_min > 0")
+            return Schedule([0.0, hold * 60.0], [T0, T0], p0), "hold", None
+        missing = [k for k in ("T_end_C", "rate_K_per_min") if k not in c]
+        if missing:
+            raise ValueError(f"a ramp needs T_end_C and rate_K_per_min (missing {', '.join(missing)})")
+        T1 = _number(path, where, "T_end_C", c["T_end_C"], lambda x: -273.15 < x <= 4700, "in (-273.15, 4700] degC")
+        rate = _number(path, where, "rate_K_per_min", c["rate_K_per_min"], lambda x: 0 < x <= 1e4, "in (0, 1e4] K/min")
+        return Schedule.constant_rate(T0, T1, rate, hold_min=hold, pressure_MPa=p0), "ramp", rate
+    except ValueError as exc:
+        msg = str(exc)
+        raise ValueError(msg if msg.startswith(str(path)) else f"{path}: {where}: {msg}") from None
+
+
+def _measured(path: Path, where: str, c: dict, data: pd.DataFrame):
+    from .schedule import Schedule
+    if data.time_s.isna().any():
+        raise ValueError("program = \"measured\" needs a time_s column in the CSV")
+    tol = (_number(path, where, "program_tolerance_K", c["program_tolerance_K"], lambda x: 0 < x <= 100, "in (0, 100] K")
+           if "program_tolerance_K" in c else None)
+    p = data.pressure_MPa.to_numpy() if data.pressure_MPa.any() else None
+    s = Schedule.from_record(data.time_s.to_numpy(), data.temperature_C.to_numpy(), p, tolerance_K=tol)
+    T = data.temperature_C.to_numpy()
+    rising = np.flatnonzero(np.diff(T) > 0)
+    rate = float((T[rising[-1] + 1] - T[0]) / (data.time_s.iloc[rising[-1] + 1] - data.time_s.iloc[0]) * 60.0) \
+        if rising.size and T[-1] > T[0] + 10 else None
+    return s, "measured", rate
+
+
+def _on_schedule(df: pd.DataFrame, csv: Path, desc: Path, label: str, schedule, kind: str, has_pressure: bool) -> pd.DataFrame:
+    """Fill in the process time of points without one (on a rising program) and check that the
+    program covers every point: its duration, its temperature (within 5 K), its pressure."""
     df = df.copy()
+    if kind == "measured":            # the record is the program; times from its first row
+        df["time_s"] = df.time_s - df.time_s.iloc[0]
+        df["pressure_MPa"] = schedule.pressure_MPa(df.time_s.to_numpy())
+        return df
     T = df.temperature_C.to_numpy()
-    out = np.flatnonzero((T < T0 - 1e-9) | (T > T1 + 1e-9))
-    if out.size:
-        k = int(out[0])
-        raise ValueError(f"{csv}, line {k + 2}: temperature_C {T[k]:g} is outside the schedule of curve "
-                         f"{label!r} in {desc} ({T0:g} -> {T1:g} degC)")
+    tT, TT = schedule.temperature_points
     no_time = df.time_s.isna().to_numpy()
     if no_time.any():
         if not no_time.all():
             k = int(np.flatnonzero(no_time)[0])
             raise ValueError(f"{csv}, line {k + 2}: time_s missing on some rows only")
-        df["time_s"] = (T - T0) / rate * 60.0
+        if np.any(np.diff(TT) <= 0):
+            raise ValueError(f"{csv}: has no time_s column, and the program of curve {label!r} in {desc} holds or "
+                             "cools, so the temperature does not give the time: add a time_s column")
+        out = np.flatnonzero((T < TT[0] - 1e-9) | (T > TT[-1] + 1e-9))
+        if out.size:
+            k = int(out[0])
+            raise ValueError(f"{csv}, line {k + 2}: temperature_C {T[k]:g} is outside the program of curve "
+                             f"{label!r} in {desc} ({TT[0]:g} -> {TT[-1]:g} degC)")
+        df["time_s"] = np.interp(T, TT, tT)
         if np.any(np.diff(df.time_s.to_numpy()) <= 0):
             k = int(np.flatnonzero(np.diff(df.time_s.to_numpy()) <= 0)[0])
             raise ValueError(f"{csv}, line {k + 3}: temperature_C does not increase, so the time on the "
@@ -220,17 +424,19 @@ def _on_schedule(df: pd.DataFrame, csv: Path, desc: Path, label: str, schedule, 
     late = np.flatnonzero((t < 0) | (t > schedule.end_s * (1 + 1e-9)))
     if late.size:
         k = int(late[0])
-        raise ValueError(f"{csv}, line {k + 2}: time_s {t[k]:g} is outside the schedule of curve {label!r} in "
+        raise ValueError(f"{csv}, line {k + 2}: time_s {t[k]:g} is outside the program of curve {label!r} in "
                          f"{desc} (0 -> {schedule.end_s:g} s)")
     off = np.flatnonzero(np.abs(np.asarray(schedule.temperature_C(t)) - T) > 5.0)
     if off.size:
         k = int(off[0])
         raise ValueError(f"{csv}, line {k + 2}: temperature_C {T[k]:g} at time_s {t[k]:g} differs from the "
-                         f"schedule of curve {label!r} in {desc} by more than 5 K")
-    bad_p = np.flatnonzero(np.abs(df.pressure_MPa.to_numpy() - p) > 1e-6 * max(1.0, p))
-    if bad_p.size and "pressure_MPa" in pd.read_csv(csv, nrows=0).columns:
+                         f"program of curve {label!r} in {desc} by more than 5 K (a measured furnace record: "
+                         "program = \"measured\")")
+    p = np.asarray(schedule.pressure_MPa(t))
+    bad_p = np.flatnonzero(np.abs(df.pressure_MPa.to_numpy() - p) > 1e-6 * np.maximum(1.0, p))
+    if bad_p.size and has_pressure:
         k = int(bad_p[0])
         raise ValueError(f"{csv}, line {k + 2}: pressure_MPa {df.pressure_MPa.iloc[k]:g} differs from the "
-                         f"schedule's {p:g} MPa of curve {label!r} in {desc}")
-    df["pressure_MPa"] = p      # a CSV without the column: the schedule's pressure
+                         f"program's {p[k]:g} MPa of curve {label!r} in {desc}")
+    df["pressure_MPa"] = p      # a CSV without the column: the program's pressure
     return df

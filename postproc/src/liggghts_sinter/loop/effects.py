@@ -4,6 +4,7 @@ source, parameters with unit, default and bounds). :func:`resolve` checks an ``e
 effect, an unknown parameter or a value outside its bounds."""
 from __future__ import annotations
 
+import functools
 import math
 import tomllib
 from importlib import resources
@@ -13,8 +14,9 @@ __all__ = ["load_table", "resolve", "WHERE"]
 WHERE = ("law", "temperature_fix", "press_fix", "measurement")
 
 
+@functools.lru_cache(maxsize=1)
 def load_table() -> dict:
-    """The parsed effects table (name -> entry)."""
+    """The parsed effects table (name -> entry; read once, not to be changed by the caller)."""
     text = resources.files("liggghts_sinter").joinpath("data/effects.toml").read_text()
     table = tomllib.loads(text)
     for name, entry in table.items():

@@ -109,12 +109,61 @@ def _param_rows(fit) -> pd.DataFrame:
     rows = []
     for k in fit.result.var_names:
         se = (fit.stderr_widened or {}).get(k)
-        par = fit.result.params[k]
-        at = "lower" if np.isclose(par.value, par.min, rtol=1e-3) else "upper" if np.isclose(par.value, par.max, rtol=1e-3) else ""
-        rows.append({"parameter": k, "value": fit.values[k], "at bound": at or "-", "1σ (covariance)": fit.stderr.get(k) or np.nan,
-                     "1σ widened (n/n_eff)": se if se is not None else np.nan,
+        rows.append({"parameter": k, "value": fit.values[k], "at bound": fit.at_bound.get(k, "-"),
+                     "1σ (covariance)": _sigma_text(fit, k, fit.stderr.get(k)),
+                     "1σ widened (n/n_eff)": _sigma_text(fit, k, se),
                      **({"posterior median ± 1σ": "{:.4g} ± {:.2g}".format(*fit.posterior[k])} if fit.posterior else {})})
     return pd.DataFrame(rows)
+
+
+def _sigma_text(fit, k, se) -> str:
+    """An uncertainty, or "not identifiable" where the data do not fix the parameter (A76)."""
+    par = fit.result.params[k]
+    if k in fit.unidentified or se is None or not np.isfinite(se) or (np.isfinite(par.max - par.min) and se > par.max - par.min):
+        return "not identifiable"
+    return f"{se:.3g}"
+
+
+def _fit_status(name: str, fit) -> str:
+    starts = f"best of {fit.starts} starts, {fit.reached} reached it" if fit.starts > 1 else "one start"
+    if fit.converged:
+        text = f"**{name}**: converged ({starts}, {fit.nfev} evaluations)."
+    else:
+        text = f"**{name}: did not converge** — " + "; ".join(fit.problems) + f" ({starts})."
+    if fit.unidentified:
+        text += " Not identifiable: " + "; ".join(f"{k} ({why})" for k, why in fit.unidentified.items()) + "."
+    return text
+
+
+def _curve_rows(result) -> pd.DataFrame:
+    rows = []
+    for c in result.dataset.curves:
+        role = "fitted" if c.label in result.fit_labels else "held-out" if c.label in result.validate_labels else "unused"
+        rows.append({"curve": c.label, "role": role, "program": c.program, "points": len(c.data),
+                     "green density": c.green_density, "notes": "; ".join(c.notes) or "-"})
+    return pd.DataFrame(rows)
+
+
+def _next_measurements(result) -> list:
+    """What to measure next: the degeneracies' separating measurements and what the candidates
+    that this dataset cannot identify need."""
+    out = [f"- {d['reading']} (r = {d['r']:+.2f} in the fit with {d['model']}): measure {d['measure']}."
+           for d in result.degeneracies]
+    for r in result.rounds:
+        for row in r.itertuples():
+            if str(row.identifiable).startswith("no: "):
+                line = f"- {row.added} is indistinguishable on this dataset: it {row.identifiable[4:]}."
+                if line not in out:
+                    out.append(line)
+    return out
+
+
+def _heldout_line(result) -> str:
+    H = result.heldout_rmse
+    b, a = H.get(result.baseline.model.label), H.get(result.final.model.label)
+    if b is None:
+        return "Held-out RMSE: none (nothing held out)."
+    return f"Held-out RMSE of the gate ({result.gate.text}): before {b:.4f}, after {a:.4f}."
 
 
 def write_report(result, out_dir, extra_sections: list[str] | None = None, dem=None) -> Path:
@@ -138,11 +187,12 @@ def write_report(result, out_dir, extra_sections: list[str] | None = None, dem=N
     L = [f"# Loop report: {ds.name}", "",
          f"Dataset `{ds.path}` ({ds.kind}; {ds.source}). Material table `{ds.material.name}`, types "
          f"{list(ds.types)}, mean diameter {list(ds.diameters_um)} µm, green density {ds.green_density}. "
-         f"Noise σ = {result.sigma:g} ({'declared' if ds.noise else 'default, none declared'}).", "",
-         f"Fitted: {', '.join(result.fit_labels)}. Held out: {', '.join(result.validate_labels) or 'none'}"
-         + (" (and each fitted heating rate in turn, leave-one-rate-out)" if len(result.fit_labels) > 1 else "")
-         + f". T_ref = {result.T_ref_K:.0f} K. "
-         f"Forward model of the search: reduced"
+         f"Noise σ = {result.sigma:g} ({ds.noise_source}).", "",
+         md_table(_curve_rows(result)), "",
+         f"Fitted: {', '.join(result.fit_labels)}. Held out: {', '.join(result.validate_labels) or 'none'}. "
+         f"The held-out gate: {result.gate.text}."
+         + (" **Nothing was held out: the choice of an effect rests on BIC alone.**" if result.gate.kind == "none" else "")
+         + f" T_ref = {result.T_ref_K:.0f} K. Forward model of the search: reduced"
          + ("; the reported numbers: DEM runs (first table)" if dem is not None else " (no DEM stage run)")
          + f". Run time {result.timing_s.get('loop', 0) + (dem.wall_s if dem is not None else 0):.0f} s.", "",
          "## Result", ""]
@@ -151,6 +201,13 @@ def write_report(result, out_dir, extra_sections: list[str] | None = None, dem=N
     else:
         L.append("**No effect found**: the baseline calibration is kept.")
     L += [""] + [f"- round {i}: {c}" for i, c in enumerate(result.confidence, 1)] + [""]
+    L += [_fit_status("baseline", result.baseline), ""]
+    if result.final is not result.baseline:
+        L += [_fit_status("after", result.final), ""]
+    if result.evidence:
+        L += ["**Declared values the fit contradicts:**", ""] + [f"- {e}" for e in result.evidence] + [""]
+    if result.suspects:
+        L += ["**Table inputs the residual points at:**", ""] + [f"- {s}" for s in result.suspects] + [""]
     if dem is not None:
         from .confirm import dem_verdict
         verdict = dem_verdict(result, dem)
@@ -168,16 +225,14 @@ def write_report(result, out_dir, extra_sections: list[str] | None = None, dem=N
           "RMSE and max |Δρ_rel| of model − measured per curve, baseline (no effect) and after (chosen effects)"
           + (", reduced model (solid lines of the figure; DEM dashed)." if dem is not None else "."), "",
           md_table(table), "",
-          ("Leave-one-rate-out held-out RMSE over the fitted curves" if len(result.fit_labels) > 1 else
-           "Held-out RMSE used for the choice (one fitted curve: the validation curves)")
-          + f": before {result.heldout_rmse[result.baseline.model.label]:.4f}, "
-          f"after {result.heldout_rmse[result.final.model.label]:.4f}.", "",
+          _heldout_line(result), "",
           "![measured vs model](fig_curves.png)", "", "![residuals](fig_residuals.png)", "",
           "## Parameters", "", "Baseline:", "", md_table(_param_rows(result.baseline)), "",
           "After:", "", md_table(_param_rows(result.final)), "",
           f"T_ref_K = {result.T_ref_K:.0f} K (fixed). Uncertainties: lmfit covariance scaled by the reduced "
           "chi-square; widened by sqrt(n / n_eff) for correlated points (A59).", "",
-          "## Residual: noise or systematic?", ""]
+          "## What to measure next", ""] + (_next_measurements(result) or ["- nothing this dataset leaves open."]) + [
+          "", "## Residual: noise or systematic?", ""]
     for which, d in (("baseline", result.diagnostics_before), ("after", result.diagnostics_after)):
         L += [f"**{which}** — {d['verdict']}. n = {d['n']} points, counted as n_eff = {d['n_eff']:.1f} independent "
               f"(lag-1 autocorrelation, A59); chi-square {d['chi2']:.1f} on {d['dof']:.1f} dof (p = {d['p_chi2']:.2g}).", "",
@@ -185,10 +240,14 @@ def write_report(result, out_dir, extra_sections: list[str] | None = None, dem=N
         if len(d["trends"]):
             L += ["Trends of the residual (OLS, HAC errors):", "", md_table(d["trends"]), ""]
     L += ["## Candidates", "",
-          "Each candidate refitted with the calibrated parameters; accepted when the held-out RMSE falls to "
-          "≤ 0.8× and BIC by ≥ 6 (A62). n_eff per round: " + ", ".join(f"{n:.1f}" for n in result.n_eff) + ".", ""]
+          "Each candidate refitted with the calibrated parameters from several starts; judged only on a fit that "
+          "converged with no parameter at a bound, and only where this dataset can identify it; accepted when it "
+          "passes the held-out gate (RMSE ≤ 0.8×; the validation curves not worse) and, of those, has the smallest "
+          "BIC, at least 6 below the current model's (A62, A76). n_eff per round: "
+          + ", ".join(f"{n:.1f}" for n in result.n_eff) + ".", ""]
     for i, r in enumerate(result.rounds, 1):
-        cols = ["model", "k", "rmse_fit", "heldout_rmse", "heldout_ratio", "d_aic", "d_bic", "akaike_weight", "accepted"]
+        cols = ["model", "k", "starts", "rmse_fit", "heldout_rmse", "heldout_ratio", "validation_ratio", "d_bic",
+                "akaike_weight", "identifiable", "judged", "accepted"]
         L += [f"Round {i}:", "", md_table(r[cols]), ""]
     L += ["Candidate library (data/effects.toml):", "",
           md_table(pd.DataFrame([{"effect": e.name, "where": e.where, "physics": e.physics, "source": e.source}

@@ -2,8 +2,10 @@
 functions of process time [s] (0 MPa = pressureless).
 
 Built from breakpoints (:class:`Schedule` ``(times_s, temperature_C, pressure_MPa)``, the
-pressure either one value per breakpoint or a separate ``pressure_points`` list of (t_s, p_MPa)) or
-by :meth:`Schedule.constant_rate`. After the last breakpoint every value stays at its last one.
+pressure either one value per breakpoint or a separate ``pressure_points`` list of (t_s, p_MPa)),
+by :meth:`Schedule.constant_rate`, from a list of segments (:meth:`Schedule.from_segments`: ramps,
+holds, pressure steps) or from a measured furnace record (:meth:`Schedule.from_record`). After the
+last breakpoint every value stays at its last one.
 :meth:`Schedule.write_liggghts_programs` writes the ``file`` programs of fix sinter/temperature and
 fix sinter/press (``units process``: ``time_min T_C`` / ``time_min p_MPa`` lines, A31).
 """
@@ -14,9 +16,19 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["Schedule", "Segment"]
+__all__ = ["Schedule", "Segment", "SEGMENT_KEYS", "PRESSURE_STEP_S", "RECORD_TOLERANCE_K", "follow_record",
+           "record_tolerance"]
 
 KELVIN = 273.15
+#: a pressure step at a segment's start is a linear ramp over this time [s] (the programs are
+#: piecewise linear in time; a press needs seconds to change its load) (A75)
+PRESSURE_STEP_S = 10.0
+#: a measured furnace record becomes a program within this temperature [K] (A75)
+RECORD_TOLERANCE_K = 0.5
+#: segment keys -> meaning (one of to_C with rate_K_per_min, or hold_min; pressure_MPa optional)
+SEGMENT_KEYS = {"to_C": "ramp to this temperature [degC]", "rate_K_per_min": "|heating or cooling rate| of the ramp [K/min]",
+                "hold_min": "hold at the present temperature [min]",
+                "pressure_MPa": "punch pressure during the segment [MPa] (a change is a step at its start)"}
 
 
 @dataclass(frozen=True)
@@ -53,6 +65,8 @@ def _points(name: str, t, v, lowest: float, strict: bool) -> tuple[np.ndarray, n
 class Schedule:
     """Furnace temperature [°C] and punch pressure [MPa] against process time [s]."""
 
+    record_tolerance_K = None       # a program from a measured record: the tolerance it follows it within [K]
+
     def __init__(self, times_s, temperature_C, pressure_MPa=0.0, pressure_points=None):
         self._tT, self._T = _points("temperature", times_s, temperature_C, -KELVIN, strict=True)
         if pressure_points is not None:
@@ -83,6 +97,83 @@ class Schedule:
         t = [0.0, t_ramp] + ([t_ramp + hold_min * 60.0] if hold_min > 0 else [])
         T = [T_start_C, T_end_C] + ([T_end_C] if hold_min > 0 else [])
         return cls(t, T, pressure_MPa)
+
+    @classmethod
+    def from_segments(cls, T_start_C: float, segments, pressure_MPa: float = 0.0) -> "Schedule":
+        """A program of segments from ``T_start_C`` at ``pressure_MPa``: each segment a dict, a ramp
+        ``{"to_C": T, "rate_K_per_min": r}`` (heating or cooling) or a hold ``{"hold_min": m}``, each
+        optionally with ``pressure_MPa`` (held during the segment; a change is a step at its start,
+        ramped over PRESSURE_STEP_S). ValueError names the segment."""
+        if not isinstance(segments, (list, tuple)) or not segments:
+            raise ValueError("segments: needs a list of at least one segment")
+        if not np.isfinite(T_start_C):
+            raise ValueError(f"T_start_C must be a finite number, got {T_start_C!r}")
+        t, T = [0.0], [float(T_start_C)]
+        tp, pp = [0.0], [float(pressure_MPa)]
+        for n, seg in enumerate(segments, 1):
+            where = f"segment {n}"
+            if not isinstance(seg, dict):
+                raise ValueError(f"{where}: expected a table such as {{to_C = 1400, rate_K_per_min = 10}} or {{hold_min = 30}}")
+            unknown = sorted(set(seg) - set(SEGMENT_KEYS))
+            if unknown:
+                raise ValueError(f"{where}: unknown key(s) {', '.join(unknown)}; allowed: {', '.join(SEGMENT_KEYS)}")
+            for k, v in seg.items():
+                if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v):
+                    raise ValueError(f"{where}: {k} = {v!r} is not a finite number")
+            ramp, hold = "to_C" in seg, "hold_min" in seg
+            if ramp == hold or ramp != ("rate_K_per_min" in seg):
+                raise ValueError(f"{where}: give either to_C with rate_K_per_min (a ramp) or hold_min (a hold)")
+            p = float(seg.get("pressure_MPa", pp[-1]))
+            if p < 0:
+                raise ValueError(f"{where}: pressure_MPa = {p:g} must be >= 0")
+            if ramp:
+                if not seg["rate_K_per_min"] > 0:
+                    raise ValueError(f"{where}: rate_K_per_min = {seg['rate_K_per_min']:g} must be > 0")
+                if seg["to_C"] == T[-1]:
+                    raise ValueError(f"{where}: to_C = {seg['to_C']:g} is the temperature already reached (a hold: hold_min)")
+                dt = abs(seg["to_C"] - T[-1]) / seg["rate_K_per_min"] * 60.0
+                T_next = float(seg["to_C"])
+            else:
+                if not seg["hold_min"] > 0:
+                    raise ValueError(f"{where}: hold_min = {seg['hold_min']:g} must be > 0")
+                dt, T_next = seg["hold_min"] * 60.0, T[-1]
+            if p != pp[-1]:                 # the step: over PRESSURE_STEP_S, or the segment if shorter
+                ramp_s = min(PRESSURE_STEP_S, 0.5 * dt)
+                if t[-1] > tp[-1]:
+                    tp.append(t[-1])
+                    pp.append(pp[-1])
+                tp.append(t[-1] + ramp_s)
+                pp.append(p)
+            t.append(t[-1] + dt)
+            T.append(T_next)
+        if tp[-1] < t[-1]:
+            tp.append(t[-1])
+            pp.append(pp[-1])
+        return cls(t, T, pressure_points=list(zip(tp, pp)))
+
+    @classmethod
+    def from_record(cls, time_s, temperature_C, pressure_MPa=None, tolerance_K: float | None = None) -> "Schedule":
+        """The program of a measured furnace record (times from its first row): the temperature
+        followed within ``tolerance_K`` (default :func:`record_tolerance`; :func:`follow_record`:
+        reversals smaller than it are noise, not a cooling), and the pressure column, if any, within
+        1 % of its largest value. The tolerance used is ``schedule.record_tolerance_K``."""
+        t = np.asarray(time_s, float).ravel()
+        T = np.asarray(temperature_C, float).ravel()
+        if t.size < 2 or t.size != T.size:
+            raise ValueError(f"a measured program needs at least two rows of time and temperature (got {t.size})")
+        tol = record_tolerance(T) if tolerance_K is None else float(tolerance_K)
+        if not tol > 0:
+            raise ValueError(f"the record's tolerance must be > 0 K, got {tolerance_K!r}")
+        t = t - t[0]
+        kt, vT = follow_record(t, T, tol)
+        if pressure_MPa is None:
+            out = cls(kt, vT, 0.0)
+        else:
+            p = np.asarray(pressure_MPa, float).ravel()
+            kp, vp = follow_record(t, p, max(0.01 * float(np.max(p)), 1e-6), monotone_pieces=False)
+            out = cls(kt, vT, pressure_points=list(zip(kp, np.maximum(vp, 0.0))))
+        out.record_tolerance_K = tol
+        return out
 
     @property
     def end_s(self) -> float:
@@ -140,3 +231,52 @@ class Schedule:
     def __repr__(self) -> str:
         return (f"Schedule({self._tT.size} temperature breakpoints {self._T[0]:g}->{self._T[-1]:g} degC, "
                 f"{self._tp.size} pressure breakpoints, end {self.end_s:g} s)")
+
+
+def record_tolerance(x) -> float:
+    """The tolerance of a measured temperature record [K]: RECORD_TOLERANCE_K, or ten times the
+    record's noise where that is larger (the noise from the rows' second differences, robust
+    (median absolute deviation), which a smooth program does not have) (A75)."""
+    x = np.asarray(x, float)
+    if x.size < 5:
+        return RECORD_TOLERANCE_K
+    d2 = np.diff(x, 2)
+    noise = float(np.median(np.abs(d2 - np.median(d2)))) / 0.6745 / np.sqrt(6.0)
+    return max(RECORD_TOLERANCE_K, 10.0 * noise)
+
+
+def follow_record(t, x, tolerance: float, monotone_pieces: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """Breakpoints of a piecewise-linear program within ``tolerance`` of a measured record x(t).
+    ``monotone_pieces``: first the record's reversals smaller than the tolerance are taken out (a
+    running extreme that turns only when the record has turned back by the tolerance: the noise of
+    a thermocouple in a hold is not a cooling, which bonds every neck, A13); then the fewest
+    breakpoints that keep every row within the tolerance (Ramer-Douglas-Peucker)."""
+    t = np.asarray(t, float)
+    y = np.asarray(x, float).copy()
+    if monotone_pieces:
+        ext, direction = y[0], 0          # direction 0 until the record has moved by the tolerance
+        for i in range(1, y.size):
+            v = y[i]
+            if direction == 0:
+                if abs(v - ext) >= tolerance:
+                    ext, direction = v, (1 if v > ext else -1)
+            elif (v - ext) * direction > 0:
+                ext = v                     # on along the present direction: the running extreme
+            elif abs(v - ext) >= tolerance:
+                ext, direction = v, -direction    # a turn larger than the tolerance: real
+            y[i] = ext
+    keep = np.zeros(y.size, bool)
+    keep[[0, -1]] = True
+    stack = [(0, y.size - 1)]
+    while stack:                                      # Ramer-Douglas-Peucker, iterative
+        a, b = stack.pop()
+        if b - a < 2:
+            continue
+        line = y[a] + (y[b] - y[a]) * (t[a + 1:b] - t[a]) / (t[b] - t[a])
+        dev = np.abs(y[a + 1:b] - line)
+        k = int(np.argmax(dev))
+        if dev[k] > tolerance:
+            m = a + 1 + k
+            keep[m] = True
+            stack += [(a, m), (m, b)]
+    return t[keep], y[keep]
