@@ -1,66 +1,17 @@
-"""The closed loop end to end on the reduced model: synthetic "measured" curves made with the
-project's own model, an effect switched on that the loop is not told about, noise sigma = 0.004
-— the loop must name the effect and cut the held-out RMSE at least in half; two effects at once;
-noise only ("no effect found"); and the real shared alumina data through the CLI."""
+"""The closed loop end to end through the CLI on the bundled measured data (alumina; the paper's
+case) and the DEM stage on its real path. Hidden effects: tests/test_loop_battery.py."""
 import pytest
 
 from liggghts_sinter.__main__ import main as cli
 from liggghts_sinter.loop.dataset import load_dataset
 from liggghts_sinter.loop.report import before_after_table, write_report
 from liggghts_sinter.loop.select import run_loop
-from liggghts_sinter.loop.synthetic import write_synthetic_dataset
 
 from harness import REPO
 
 ALUMINA = REPO / "examples" / "materials" / "alumina.toml"
-NOISE = 0.004
-FEW = dict(max_nfev=40, log=lambda s: None)     # few evaluations, the real code paths
 
-
-def synthetic_loop(tmp_path, effects, max_effects=1, seed=1):
-    ds = load_dataset(write_synthetic_dataset(tmp_path / "data", ALUMINA, effects=effects, noise=NOISE, seed=seed))
-    return run_loop(ds, fit=["5", "10", "20"], max_effects=max_effects, **FEW)
-
-
-def heldout_cut(r):
-    return r.heldout_rmse[r.final.model.label] / r.heldout_rmse[r.baseline.model.label]
-
-
-@pytest.mark.parametrize("effect", [{"grain_growth": {"log10_k0": 13.5}}, {"thermal_lag": {"tau_s": 400.0}}],
-                         ids=["grain_growth", "thermal_lag"])
-def test_loop_names_an_undeclared_effect(tmp_path, effect):
-    r = synthetic_loop(tmp_path, effect)
-    assert r.chosen == list(effect), r.confidence
-    assert heldout_cut(r) <= 0.5, r.heldout_rmse
-    assert r.diagnostics_before["systematic"] and r.final.rss < 0.5 * r.baseline.rss
-    if "thermal_lag" in effect:                  # the time constant comes back within its uncertainty band
-        tau, se = r.final.values["thermal_lag__tau_s"], r.final.stderr_widened["thermal_lag__tau_s"]
-        assert abs(tau - 400.0) <= max(3 * se, 40.0), (tau, se)
-
-
-@pytest.mark.slow
-def test_loop_names_two_effects(tmp_path):
-    effects = {"grain_growth": {"log10_k0": 13.5}, "thermal_lag": {"tau_s": 300.0}}
-    r = synthetic_loop(tmp_path, effects, max_effects=2)
-    assert sorted(r.chosen) == sorted(effects), r.confidence
-    assert heldout_cut(r) <= 0.5, r.heldout_rmse
-    assert r.diagnostics_after["per_curve"].rmse.max() < 1.5 * NOISE
-
-
-def test_loop_noise_only_finds_no_effect(tmp_path):
-    r = synthetic_loop(tmp_path, {}, max_effects=1, seed=2)
-    assert r.chosen == [] and r.confidence[0].startswith("no effect found"), r.confidence
-    assert r.final is r.baseline
-    # the calibration recovers the truth of the synthetic curves (the table's dH, green density 0.587)
-    v, se = r.baseline.values, r.baseline.stderr_widened
-    assert abs(v["dH_gb_11"] - 389e3) <= 3 * se["dH_gb_11"] and se["dH_gb_11"] < 0.1 * 389e3, (v, se)
-    assert abs(v["green_density"] - 0.587) <= max(3 * se["green_density"], 0.003), (v, se)
-    assert r.diagnostics_before["per_curve"].rmse.max() < 1.5 * NOISE
-    path = write_report(r, tmp_path / "report")
-    assert "**No effect found**" in path.read_text()
-
-
-def test_loop_on_shared_alumina_cli(tmp_path, capsys):
+def test_loop_on_measured_alumina_cli(tmp_path, capsys):
     out = tmp_path / "loop"
     assert cli(["loop", str(REPO / "examples/measured/alumina/dataset.toml"), "--out", str(out), "--fit", "5,20",
                 "--validate", "10", "--max-nfev", "40", "--max-effects", "1", "--dem-confirm", "0"]) == 0

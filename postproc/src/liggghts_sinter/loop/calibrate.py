@@ -119,6 +119,8 @@ def reference_temperature_K(curves) -> float:
         rho = c.data.relative_density.to_numpy()
         lo, hi = rho.min() + 0.05 * np.ptp(rho), rho.max() - 0.05 * np.ptp(rho)
         T.extend(c.data.temperature_C.to_numpy()[(rho >= lo) & (rho <= hi)])
+    if not T:                        # no density change: the middle of the curves' temperatures
+        T = np.concatenate([c.data.temperature_C.to_numpy() for c in curves])
     return round((float(np.median(T)) + 273.15) / 10.0) * 10.0
 
 

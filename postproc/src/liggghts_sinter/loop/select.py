@@ -44,6 +44,7 @@ CANDIDATE_STARTS = 3  # of each candidate: its default and Latin-hypercube point
 CORRELATED = 0.95     # |r| above which two parameters are named as not separated by the data
 EVIDENCE_SIGMA = 3.0  # a fitted declared value this many sigma from its declaration is evidence
 SCAN_DECADES = np.arange(-6.0, 6.01, 0.5)    # coarse start of log10_dD0_ref around the table's value
+MIN_POINTS = 5        # points of a curve at least: its residual's tests need a few
 
 
 @dataclass(frozen=True)
@@ -134,9 +135,14 @@ class _Search:
         self.ds, self.fit_curves, self.val_curves, self.gate = dataset, fit_curves, val_curves, gate
         self.system, self.sigma, self.priors, self.max_nfev = dataset.system(), sigma, priors, max_nfev
 
-    def fit(self, model, start, curves=None, masks=None):
+    def fit(self, model, start, curves=None, masks=None, priors=True):
         return calibrate(self.ds, curves or self.fit_curves, model, start, system=self.system, noise=self.sigma,
-                         max_nfev=self.max_nfev, masks=masks, priors=self.priors)
+                         max_nfev=self.max_nfev, masks=masks, priors=self.priors if priors else None)
+
+    def declared_misses(self, fit: Fit) -> list:
+        """A fold's declared values as held-out measurements (A76): the fitted value's distance from
+        the declared one, in density units (times noise / its sigma), for every fitted one."""
+        return [(fit.values[k] - v) * self.sigma / s for k, (v, s) in self.priors.items() if k in fit.result.var_names]
 
     def fit_best(self, model, starts):
         return calibrate_best(self.ds, self.fit_curves, model, starts, system=self.system, noise=self.sigma,
@@ -149,18 +155,21 @@ class _Search:
             return None
         if g.kind == "validation":
             return _rmse(_curve_points(self.val_curves, self.system, full, "held-out").residual)
+        # each fold is fitted without the declared values, which are held out with its points
         res = []
         if g.kind == "curves":
             for out in self.fit_curves:
-                f = self.fit(model, full.values, curves=[c for c in self.fit_curves if c is not out])
+                f = self.fit(model, full.values, curves=[c for c in self.fit_curves if c is not out], priors=False)
                 res.append(_curve_points([out], self.system, f, "held-out").residual.to_numpy())
+                res.append(self.declared_misses(f))
         else:
             for b in range(g.blocks):
                 masks = {c.label: _blocks_of(c, g.blocks) != b for c in self.fit_curves}
-                f = self.fit(model, full.values, masks=masks)
+                f = self.fit(model, full.values, masks=masks, priors=False)
                 pts = _curve_points(self.fit_curves, self.system, f, "held-out")
                 left = np.concatenate([_blocks_of(c, g.blocks) == b for c in self.fit_curves])
                 res.append(pts.residual.to_numpy()[left])
+                res.append(self.declared_misses(f))
         return _rmse(np.concatenate(res))
 
     def validation(self, fit: Fit) -> float | None:
@@ -256,6 +265,10 @@ def run_loop(dataset, fit=None, validate=None, params=None, effects="all", max_e
         val = [c for c in curves if c not in fit_curves]
     if not fit_curves:
         raise ValueError(f"{dataset.path}: no curve left to fit")
+    few = [f"{c.label!r} ({len(c.data)})" for c in fit_curves + val if len(c.data) < MIN_POINTS]
+    if few:
+        raise ValueError(f"{dataset.path}: curve(s) {', '.join(few)} have fewer than {MIN_POINTS} points: too few to "
+                         "fit or test a curve")
     val_curves = list(val)
     gate = design(fit_curves, val_curves, blocks)
     sigma = dataset.sigma
