@@ -21,14 +21,13 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from liggghts_sinter import materials
 from liggghts_sinter.loop.reduced import ReducedSystem, simulate_reduced
 from liggghts_sinter.loop.schedule import Schedule
 
 from harness import REPO
 
 ALUMINA = REPO / "examples" / "materials" / "alumina.toml"
-RGAS, KB = 8.314462618, 1.380649e-23
+RGAS = 8.314462618
 T_REF = 1630.0                     # K, inside the curves
 
 

@@ -7,7 +7,6 @@ thermocouple offset), "indistinguishable" where the dataset cannot tell (a press
 one pressure). ``python bench/battery.py`` writes the table of these results (docs)."""
 import math
 
-import numpy as np
 import pytest
 
 from hidden_effects import hidden_effect_dataset, isothermal_grain_dataset

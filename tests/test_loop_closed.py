@@ -4,7 +4,6 @@ import pytest
 
 from liggghts_sinter.__main__ import main as cli
 from liggghts_sinter.loop.dataset import load_dataset
-from liggghts_sinter.loop.report import before_after_table, write_report
 from liggghts_sinter.loop.select import run_loop
 
 from harness import REPO

@@ -205,3 +205,28 @@ def test_a_green_density_per_curve(tmp_path, capsys):
     from liggghts_sinter.loop.calibrate import predict
     for c, g in zip(ds.curves, (0.55, 0.62)):
         assert predict(c, ds.system(), {"green_density": ds.green_density}, {}).relative_density.iloc[0] == pytest.approx(g)
+
+
+from hypothesis import given, settings, strategies as st   # noqa: E402
+
+CELL = st.one_of(st.floats(allow_nan=True, allow_infinity=True).map(repr), st.text(max_size=6),
+                 st.sampled_from(["", "nan", "-0", "1e400", "#x"]))
+
+
+@settings(max_examples=150, deadline=None, derandomize=True)
+@given(header=st.lists(st.sampled_from(["time_s", "time_min", "temperature_C", "temperature_K", "dL_um", "dL_mm",
+                                        "dL_percent", "pressure_MPa", "x", ""]), min_size=0, max_size=5),
+       rows=st.lists(st.lists(CELL, min_size=0, max_size=6), max_size=8),
+       sep=st.sampled_from([",", ";", "\t"]), L0=st.floats(-1, 50), green=st.floats(-0.5, 1.5))
+def test_dilatometer_reader_fuzzed(tmp_path_factory, header, rows, sep, L0, green):
+    """Any text: a curve of finite densities in (0, 1.02], or a ReadError naming the file."""
+    from liggghts_sinter.readers import ReadError, read_dilatometer
+    path = tmp_path_factory.mktemp("fz") / "r.csv"
+    path.write_text("\n".join([sep.join(header)] + [sep.join(r) for r in rows]) + "\n")
+    try:
+        d = read_dilatometer(path, L0, green)
+    except ReadError as exc:
+        assert str(path) in str(exc)
+        return
+    rho = d.relative_density.to_numpy()
+    assert np.all(np.isfinite(rho)) and np.all((rho > 0) & (rho <= 1.02)) and np.all(np.diff(d.time_s) > 0)

@@ -24,7 +24,7 @@ from ..readers.log import read_thermo
 from ..specimen.dilution import DILUTE_BELOW_PHI
 from ..specimen.generator import generate, liggghts_binary
 from .effects import resolve
-from .params import check_params, pair_diffusion, pair_keys
+from .params import TABLE_KEY, check_params, pair_constant, pair_diffusion, pair_keys
 from .schedule import Schedule
 
 __all__ = ["simulate_dem", "adapt_variables", "effect_keywords", "QUASI_STATIC_KE_EL", "HALVING_TOLERANCE"]
@@ -170,6 +170,9 @@ def simulate_dem(schedule: Schedule, material_toml, specimen, params: dict | Non
         D0, dH = pair_diffusion(table, params, i, j)
         variables[f"D0_{key}"] = f"{D0:.17g}"
         variables[f"dH_{key}"] = f"{dH:.17g}"
+        for name, table_key in TABLE_KEY.items():           # T_act, psi of the calibration (the table's else)
+            if name != "dH_gb" and f"{name}_{key}" in params:
+                variables[f"{table_key}_{key}"] = f"{pair_constant(table, params, table_key, i, j):.17g}"
     variables.update(adapt_vars)
     variables.update(servo or {})
     wall = _run(binary, out, variables, ranks, timeout)

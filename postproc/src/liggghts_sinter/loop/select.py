@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from .calibrate import SEP, Fit, Model, calibrate, calibrate_best, default_params, parameter_bounds, predict, \
+from .calibrate import SEP, Fit, Model, calibrate, calibrate_best, default_params, predict, \
     reference_temperature_K, start_values
 from .candidates import applicable_effects, identifiable
 from .residuals import diagnose
