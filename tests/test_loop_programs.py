@@ -230,3 +230,35 @@ def test_dilatometer_reader_fuzzed(tmp_path_factory, header, rows, sep, L0, gree
         return
     rho = d.relative_density.to_numpy()
     assert np.all(np.isfinite(rho)) and np.all((rho > 0) & (rho <= 1.02)) and np.all(np.diff(d.time_s) > 0)
+
+
+def test_the_report_names_a_table_input(tmp_path, capsys):
+    """Curves made with T_act 150 K below the table's (the data rise where the model cannot): the
+    report names T_act first; calibrating it (--params ...,T_act) brings it back within 3 sigma."""
+    from test_loop_reduced import one_type_table
+    (tmp_path / "true").mkdir()
+    true_tab = one_type_table(tmp_path / "true", D0=9.751, dH=389e3, gamma=1.28, psi=127.0, Tact=1172.15 - 150.0)
+    sys_true = ReducedSystem.from_material_table(true_tab, types=(1,), diameters_um=[0.3], green_density=0.587)
+    table = one_type_table(tmp_path, D0=9.751, dH=389e3, gamma=1.28, psi=127.0, Tact=1172.15)
+    lines = [HEAD.format(kind="model").replace(ALUMINA.as_posix(), table.as_posix())]
+    for rate in (5.0, 10.0, 20.0):
+        s = Schedule.constant_rate(600, 1100, rate)
+        t = np.linspace(30, s.end_s, 30)
+        rho = simulate_reduced(s, sys_true, {"log10_dD0_ref_11": -23.0, "T_ref_K": 1300.0}, times_s=t).relative_density
+        write_curve(tmp_path / f"c{rate:g}.csv", t, s.temperature_C(t), rho, seed=int(rate))
+        lines.append(f'[[curve]]\nfile = "c{rate:g}.csv"\nT_start_C = 600.0\nT_end_C = 1100.0\nrate_K_per_min = {rate}\n')
+    toml = "\n".join(lines)
+    code, out, err, report = run(tmp_path, capsys, toml, "--fit", "5,10,20", *QUICK)
+    assert code == 0, err
+    text = report.read_text()
+    assert "T_act (899 degC, the table's) is the first suspect" in text, text[:3000]
+    code, out, err, report = run(tmp_path, capsys, toml, "--fit", "5,10,20", "--params",
+                                 "dH_gb,log10_dD0_ref,green_density,T_act", "--max-effects", "0", "--max-nfev", "400",
+                                 "--dem-confirm", "0")
+    assert code == 0, err
+    values = pd.read_csv(tmp_path / "out" / "points.csv")
+    assert np.sqrt(np.mean(values.residual_after ** 2)) < 0.006
+    text = report.read_text()
+    row = next(line for line in text.splitlines() if line.startswith("| T_act_11 |"))
+    value, sigma = float(row.split("|")[2]), row.split("|")[5].strip()
+    assert sigma != "not identifiable" and abs(value - (1172.15 - 150.0)) <= 3 * float(sigma) + 5.0, row

@@ -346,7 +346,7 @@ def _loop_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--effects", type=_names, default=["all"], metavar="all|NAMES",
                    help="candidate effects to try (default: all of data/effects.toml that apply)")
     p.add_argument("--max-effects", type=int, default=2, help="at most this many effects switched on (default 2)")
-    p.add_argument("--max-nfev", type=int, default=200, help="model evaluations per fit (default 200)")
+    p.add_argument("--max-nfev", type=int, default=400, help="model evaluations per fit (default 400)")
     p.add_argument("--posterior", type=int, default=0, metavar="STEPS",
                    help="also sample the final fit's posterior with emcee, STEPS steps (default 0: no)")
     p.add_argument("--dem-confirm", type=float, default=0.1, metavar="SCALE",

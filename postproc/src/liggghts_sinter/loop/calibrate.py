@@ -234,6 +234,8 @@ def assess(fit: Fit, max_nfev: int) -> None:
     if fit.descent is not None and fit.descent[0] > GRADIENT_CHI2:
         gain, lead = fit.descent
         fit.problems.append(f"not at a minimum: a step along {lead} lowers the chi-square by {gain:.2g} (reduced units)")
+    if getattr(res, "aborted", False) or getattr(res, "covar", None) is None and res.nfev >= max_nfev:
+        return                       # stopped at the cap: no covariance to judge, the fit did not converge
     for k in names:
         se = fit.stderr.get(k)
         par = res.params[k]
@@ -275,7 +277,7 @@ def _probe_descent(residual, res) -> tuple | None:
 
 
 def calibrate(dataset, curves, model: Model, start: dict, system=None, noise: float | None = None,
-              max_nfev: int = 200, posterior: dict | None = None, defects: dict | None = None,
+              max_nfev: int = 400, posterior: dict | None = None, defects: dict | None = None,
               bounds_from: dict | None = None, masks: dict | None = None, priors: dict | None = None) -> Fit:
     """Least-squares fit of ``model`` on ``curves`` (dataset curves) from ``start`` (values of
     every forward parameter, incl. T_ref_K; effect parameters missing there start at their table
@@ -364,7 +366,7 @@ def calibrate(dataset, curves, model: Model, start: dict, system=None, noise: fl
     return fit
 
 
-def calibrate_best(dataset, curves, model: Model, starts: list, max_nfev: int = 200, **kw) -> Fit:
+def calibrate_best(dataset, curves, model: Model, starts: list, max_nfev: int = 400, **kw) -> Fit:
     """The best of :func:`calibrate` from several starts: the first with the full budget, the
     others with a short one (8 evaluations per free parameter and one more); where one of those
     ends lower in chi-square, it goes on with the full budget. ``fit.starts`` and ``fit.reached``

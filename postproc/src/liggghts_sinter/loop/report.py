@@ -119,6 +119,8 @@ def _param_rows(fit) -> pd.DataFrame:
 def _sigma_text(fit, k, se) -> str:
     """An uncertainty, or "not identifiable" where the data do not fix the parameter (A76)."""
     par = fit.result.params[k]
+    if se is None and getattr(fit.result, "aborted", False):
+        return "- (not converged)"
     if k in fit.unidentified or se is None or not np.isfinite(se) or (np.isfinite(par.max - par.min) and se > par.max - par.min):
         return "not identifiable"
     return f"{se:.3g}"

@@ -235,7 +235,7 @@ def _priors(dataset, sigma: float, start: dict) -> dict:
 
 
 def run_loop(dataset, fit=None, validate=None, params=None, effects="all", max_effects: int = 2,
-             max_nfev: int = 200, posterior: dict | None = None, blocks: int | None = None,
+             max_nfev: int = 400, posterior: dict | None = None, blocks: int | None = None,
              jobs: int | None = None, log=print) -> LoopResult:
     """The whole loop on ``dataset`` (:func:`~.dataset.load_dataset`). ``fit`` / ``validate``:
     curves by label or heating rate (default: with three or more curves, fit all but the middle
@@ -334,6 +334,9 @@ def run_loop(dataset, fit=None, validate=None, params=None, effects="all", max_e
         ne = float(sum(diagnose(_curve_points(fit_curves, search.system, f, "fitted"), sigma, f.n_varys)["per_curve"].n_eff))
         f.n_eff = ne
         f.stderr_widened = {k: (None if v is None else v * np.sqrt(f.n_points / ne)) for k, v in f.stderr.items()}
+        if f.n_varys > ne:
+            f.unidentified["all"] = (f"{f.n_varys} free parameters on {ne:.1f} independent points of the residual "
+                                     "(A59): fit fewer (--params) or add curves")
     parts = [(fit_curves, "fitted")] + ([(val_curves, "held-out")] if val_curves else [])
     pts_b = pd.concat([_curve_points(c, search.system, baseline, r) for c, r in parts], ignore_index=True)
     pts_a = pd.concat([_curve_points(c, search.system, final, r) for c, r in parts], ignore_index=True)
