@@ -12,7 +12,7 @@ from ..plotting.common import pyplot, save_figure
 from .calibrate import SEP, predict
 from .candidates import effect_table
 
-__all__ = ["write_report", "before_after_table", "md_table"]
+__all__ = ["write_report", "before_after_table", "md_table", "plot_curves", "plot_residuals"]
 
 
 def before_after_table(points: pd.DataFrame) -> pd.DataFrame:
@@ -54,7 +54,8 @@ def _x_axis(points) -> tuple:
     return ("time_s", 1 / 60.0, "time from the schedule's start [min]") if held else ("temperature_C", 1.0, "temperature [°C]")
 
 
-def _plot_curves(points, dense, path, dem_points=None):
+def plot_curves(points, dense, path, dem_points=None):
+    """Measured vs model before and after (``points.csv`` and ``fig_curves.csv`` of a report)."""
     plt = pyplot()
     labels = list(dict.fromkeys(points.curve))
     x, f, xlabel = _x_axis(points)
@@ -79,7 +80,8 @@ def _plot_curves(points, dense, path, dem_points=None):
     save_figure(fig, path)
 
 
-def _plot_residuals(points, sigma, path):
+def plot_residuals(points, sigma, path):
+    """The residuals before and after, with the noise band (``points.csv`` of a report)."""
     plt = pyplot()
     x, f, xlabel = _x_axis(points)
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.8), sharey=True)
@@ -177,10 +179,10 @@ def write_report(result, out_dir, extra_sections: list[str] | None = None, dem=N
     pts.to_csv(out / "points.csv", index=False)
     dense = _dense_curves(result)
     dense.to_csv(out / "fig_curves.csv", index=False)
-    _plot_curves(pts, dense, out / "fig_curves.png", dem.points if dem is not None else None)
+    plot_curves(pts, dense, out / "fig_curves.png", dem.points if dem is not None else None)
     pts[["curve", "role", "time_s", "temperature_C", "residual_before", "residual_after"]].to_csv(out / "fig_residuals.csv",
                                                                                          index=False)
-    _plot_residuals(pts, result.sigma, out / "fig_residuals.png")
+    plot_residuals(pts, result.sigma, out / "fig_residuals.png")
     table = before_after_table(pts)
     table.to_csv(out / "before_after.csv", index=False)
     for i, r in enumerate(result.rounds, 1):
