@@ -1,9 +1,11 @@
 #!/usr/bin/env python3
 """The loop's battery of hidden effects (tests/test_loop_battery.py's cases) as a table:
-``python bench/battery.py`` runs every case and writes bench/results/battery.csv and
-docs/loop-battery.md (the verdict, the truth and the fitted value of each parameter)."""
+``python3 bench/battery.py`` runs every case and writes bench/results/battery.csv (the verdict,
+the truth and the fitted value of each parameter; its first lines name the command and the date),
+which docs/loop-battery.md renders."""
 from __future__ import annotations
 
+import datetime
 import sys
 import tempfile
 import time
@@ -12,6 +14,7 @@ from pathlib import Path
 import pandas as pd
 
 REPO = Path(__file__).resolve().parents[1]
+COMMAND = "python3 bench/battery.py"
 sys.path[:0] = [str(REPO / "tests"), str(REPO / "postproc" / "src")]
 
 from hidden_effects import hidden_effect_dataset, isothermal_grain_dataset  # noqa: E402
@@ -51,27 +54,14 @@ def main() -> int:
                                                     pressures=(30.0,) * 3), [], {}, max_effects=1)
         rows += one("grain growth, one isothermal curve", Path(tmp) / "iso", isothermal_grain_dataset, ["grain_growth"],
                     {"grain_growth__log10_k0": 14.0, "grain_growth__m": 1.0}, fit_all=False, max_effects=1)
-    df = pd.DataFrame(rows)
     out = REPO / "bench" / "results"
     out.mkdir(parents=True, exist_ok=True)
-    df.to_csv(out / "battery.csv", index=False)
-    lines = ["# The loop's battery of hidden effects", "",
-             "Curves made by `tests/hidden_effects.py` (the reduced model with each effect written there, not by",
-             "the library's effect code; alumina 0.3 µm, 1000 → 1525 °C, 30 points a curve) and the loop's verdict",
-             "with its defaults (every curve fitted unless the case says otherwise). Regenerate with",
-             "`python bench/battery.py` (`bench/results/battery.csv`); the same cases are tests",
-             "(`tests/test_loop_battery.py`). Under one applied pressure a pressure deficit is a shift of the",
-             "mobility: the loop reports die friction as indistinguishable and names a second pressure.", "",
-             "| case | held out | expected | found | parameter | truth | fitted | 1σ |", "|---|---|---|---|---|---|---|---|"]
-    fmt = lambda x: "-" if x is None or x != x else (f"{x:.4g}" if isinstance(x, float) else str(x))   # noqa: E731
-    for r in rows:
-        lines.append(f"| {r['case']} | {r['held out']} | {r['expected']} | {r['found']} | {r['parameter']} | "
-                     f"{fmt(r['truth'])} | {fmt(r['fitted'])} | {fmt(r['sigma'])} |")
-    right = sum(1 for name in dict.fromkeys(r["case"] for r in rows)
-                if next(x for x in rows if x["case"] == name)["right"])
-    lines += ["", f"Right verdicts: {right} of {len(dict.fromkeys(r['case'] for r in rows))}."]
-    (REPO / "docs" / "loop-battery.md").write_text("\n".join(lines) + "\n")
-    print(f"{right} right; bench/results/battery.csv, docs/loop-battery.md")
+    with open(out / "battery.csv", "w", newline="") as f:
+        f.write(f"# command: {COMMAND}\n# date: {datetime.date.today().isoformat()}\n")
+        pd.DataFrame(rows).to_csv(f, index=False)
+    cases = list(dict.fromkeys(r["case"] for r in rows))
+    right = sum(1 for name in cases if next(x for x in rows if x["case"] == name)["right"])
+    print(f"{right} of {len(cases)} verdicts right; bench/results/battery.csv")
     return 0
 
 
