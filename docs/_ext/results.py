@@ -25,6 +25,8 @@ Options:
     required.
 ``:digits: N``
     Significant digits of non-integer numbers (default 4).
+``:filter: COLUMN=VALUE``
+    Only the rows whose COLUMN is VALUE.
 """
 from __future__ import annotations
 
@@ -104,7 +106,8 @@ def _cell(x, digits: int = 4) -> str:
 class ResultsTable(Directive):
     required_arguments = 1
     option_spec = {"command": directives.unchanged, "columns": directives.unchanged, "rows": directives.unchanged,
-                   "key-column": directives.unchanged, "digits": directives.positive_int}
+                   "key-column": directives.unchanged, "digits": directives.positive_int,
+                   "filter": directives.unchanged}
 
     def run(self):
         name = self.arguments[0]
@@ -116,6 +119,13 @@ class ResultsTable(Directive):
             cols, rows, meta = _records(path, self.options.get("rows"), self.options.get("key-column", "case"))
         except (ValueError, KeyError, IndexError, json.JSONDecodeError) as e:
             raise self.error(f"results-table: {name}: {e}")
+        if "filter" in self.options:
+            col, _, value = self.options["filter"].partition("=")
+            if col.strip() not in cols:
+                raise self.error(f"results-table: {name} has no column {col.strip()} to filter on")
+            rows = [r for r in rows if str(r.get(col.strip())) == value.strip()]
+            if not rows:
+                raise self.error(f"results-table: {name}: no row has {col.strip()} = {value.strip()}")
         if "columns" in self.options:
             keep = [c.strip() for c in self.options["columns"].split(",")]
             missing = [c for c in keep if c not in cols]
