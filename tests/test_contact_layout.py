@@ -1,5 +1,5 @@
 """The one table of contact states and history slots (liggghts_sinter/data/contact_layout.json)
-against what reads it: the generated C++ header, the Python column names, docs/styles.md, and the
+against what reads it: the generated C++ header, the Python column names, docs/styles/pair_gran_sinter.md, and the
 contact dumps of the example scripts (their column count)."""
 from __future__ import annotations
 
@@ -8,12 +8,12 @@ import re
 from harness import REPO
 from liggghts_sinter import contact_layout as cl
 
-DOCS = (REPO / "docs" / "styles.md").read_text()
+DOCS = (REPO / "docs" / "styles" / "pair_gran_sinter.md").read_text()
 
 
 def test_states_and_slots_are_listed_in_the_docs_in_order():
     for s in cl.LAYOUT["states"]:
-        assert f"| {s['code']} {s['label']} |" in DOCS, f"state {s['code']} {s['label']} missing in docs/styles.md"
+        assert f"| {s['code']} {s['label']} |" in DOCS, f"state {s['code']} {s['label']} missing in docs/styles/pair_gran_sinter.md"
     rows = re.findall(r"^\| (\d+) \| `(sinter_\w+)` \| (\w+) \|", DOCS, flags=re.M)
     assert [(int(k), n, c) for k, n, c in rows] == [(k + 1, h["name"], h["column"]) for k, h in
                                                      enumerate(cl.LAYOUT["history"])]

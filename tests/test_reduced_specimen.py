@@ -312,7 +312,7 @@ def last_state(out):
 
 
 def dump_census(atoms, contacts, L) -> dict:
-    """Contacts per type pair as compute sinter/contacts defines them (docs/styles.md), recounted from
+    """Contacts per type pair as compute sinter/contacts defines them (docs/styles/compute_sinter_contacts.md), recounted from
     the dumps: each pair once (a pair on two ranks is in the dump twice), overlapping, or sintered
     (state 1 or 2) and within 1.02 (r1 + r2) (A12); positions and radii from particles.dump."""
     a = atoms.set_index("id")
