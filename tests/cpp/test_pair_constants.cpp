@@ -23,7 +23,7 @@ void test_checks()
     CHECK(!check_constant(k, 2, 1, CONSTANTS[k].hi * 2 + 2).empty());
     CHECK(!check_constant(k, 2, 1, nan).empty());
   }
-  // open / closed lower bounds as documented (docs/styles.md)
+  // open / closed lower bounds as documented (docs/styles/index.md, the material constants)
   CHECK(!check_constant(OMEGA, 1, 1, 0.0).empty());
   CHECK(check_constant(DHGB, 1, 1, 0.0).empty());
   CHECK(check_constant(GAMMA_S, 1, 1, 0.0).empty());

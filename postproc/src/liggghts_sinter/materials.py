@@ -5,7 +5,7 @@ the first problem); :class:`MaterialTable` gives per-type values and the pair ma
 sinter contact model, mixed pairs resolved (:meth:`MaterialTable.pair`); :func:`write_include`
 writes the LIGGGHTS include (``liggghts-sinter materials FILE.toml --out FILE.in``).
 
-Format (docs/styles.md, "Material constants")::
+Format (docs/materials.md)::
 
     [sintering]  mixing = "arithmetic" | "none";  neck_floor
     [contact]    restitution; friction (particle-particle); wall_friction (particle-wall)

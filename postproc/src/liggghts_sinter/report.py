@@ -157,7 +157,7 @@ def _residual(r: CycleRun, o):
     return cf.residual_stress_table(atoms, r.phase_names, step, int(last.stage)), cf.plot_residual_stress
 
 
-#: name: (file name, builder(run, options) -> (table, plot))
+#: figure -> (file name, builder(run, options) -> (table, plot))
 SINGLE_FIGURES = {
     "fig03": ("fig03_specimen", _fig03),
     "fig08": ("fig08_density", _fig08),

@@ -51,7 +51,7 @@ GREEN_TOLERANCE = 0.01         # a given green_density must match an existing sp
 
 
 def effect_keywords(effects: dict | None) -> dict:
-    """The plugin keywords of the effects: {"temp": "...", "press": "..."} (SI, docs/styles.md)."""
+    """The plugin keywords of the effects: {"temp": "...", "press": "..."} (SI, docs/styles/fix_sinter_temperature.md, fix_sinter_press.md)."""
     fx = resolve(effects)
     temp, press = [], []
     if "thermal_lag" in fx:

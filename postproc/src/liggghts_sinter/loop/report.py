@@ -16,7 +16,7 @@ __all__ = ["write_report", "before_after_table", "md_table", "plot_curves", "plo
 
 
 def before_after_table(points: pd.DataFrame) -> pd.DataFrame:
-    """Per curve and role: RMSE and max |d rho_rel| before (baseline) and after (chosen effects)."""
+    """Per curve and role: RMSE and the largest absolute residual before (baseline) and after (chosen effects)."""
     rows = []
     for (label, role), g in points.groupby(["curve", "role"], sort=False):
         rows.append({"curve": label, "role": role, "n": len(g),

@@ -82,7 +82,7 @@ class Schedule:
     @classmethod
     def constant_rate(cls, T_start_C: float, T_end_C: float, rate_K_per_min: float, hold_min: float = 0.0,
                       pressure_MPa: float = 0.0) -> "Schedule":
-        """Ramp T_start -> T_end at |rate| (heating or cooling), then hold, at constant pressure."""
+        """Ramp T_start -> T_end at the rate (heating or cooling), then hold, at constant pressure."""
         for name, x in (("T_start_C", T_start_C), ("T_end_C", T_end_C), ("rate_K_per_min", rate_K_per_min),
                         ("hold_min", hold_min), ("pressure_MPa", pressure_MPa)):
             if not np.isfinite(x):
