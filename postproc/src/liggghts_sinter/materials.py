@@ -3,24 +3,11 @@
 :func:`load` reads and validates a table (``ValueError`` naming the file, section and key of
 the first problem); :class:`MaterialTable` gives per-type values and the pair matrices of the
 sinter contact model, mixed pairs resolved (:meth:`MaterialTable.pair`); :func:`write_include`
-writes the LIGGGHTS include (``liggghts-sinter materials FILE.toml --out FILE.in``).
-
-Format (docs/materials.md)::
-
-    [sintering]  mixing = "arithmetic" | "none";  neck_floor
-    [contact]    restitution; friction (particle-particle); wall_friction (particle-wall)
-    [types.NAME] id (1..N); kind = "particle" (default) | "wall"; E nu density;
-                 particles also expansion and their like pair's Omega D0 dH delta gamma psi Tact drive
-    [pairs.A-B]  any of Omega D0 dH delta gamma psi Tact drive, restitution, friction
-
-[sintering], [contact] and [types.NAME] may take the keys they leave out from the same section
-of another table: ``from = "OTHER.toml"`` (path relative to the table).
-
-The include defines, as ``index`` variables so that ``-var NAME VALUE`` on the command line (or a
-definition before the include) overrides them: ``E_NAME nu_NAME`` per type; ``e_rest mu_pp mu_pw``
-(and ``e_IJ mu_IJ`` for pairs with their own entry); ``KEY_IJ`` (I <= J particle types, e.g.
-``D0_12``) per sintering constant; ``neck_floor``; ``mat_density`` and ``mat_expansion`` (each one
-string: a value per type in type order). Plain: ``mat_ntypes`` and ``mat_name_1 .. mat_name_N``.
+writes the LIGGGHTS include (``liggghts-sinter materials FILE.toml --out FILE.in``) whose
+constants are ``index`` variables (``-var NAME VALUE`` overrides them: ``E_NAME``, ``nu_NAME``,
+``KEY_IJ`` per sintering constant and type pair, ``mat_density``, ``mat_expansion``, ...).
+Sections ``[sintering]``, ``[contact]``, ``[types.NAME]``, ``[pairs.A-B]``; ``from = "OTHER.toml"``
+takes the keys a section leaves out from another table. The format: docs/materials.md.
 """
 from __future__ import annotations
 

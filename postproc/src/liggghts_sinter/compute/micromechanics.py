@@ -1,24 +1,12 @@
 """Micromechanical statistics of a DEM specimen (Nosewicz, Rojek et al., Materials 2019, Sec. 3.4).
 
-Inputs are the DataFrames of :mod:`liggghts_sinter.readers`:
-
-* ``contacts``: one frame of the contact ``dump local`` with columns
-  :data:`liggghts_sinter.pair_history.CONTACT_COLUMNS` (``id1 id2 periodic state neck uv pair``;
-  state 0 compaction / 1 sintering / 2 bond = equilibrium, neck = a [m],
-  pair = 100 min(type) + max(type)).
-* ``atom_types``: Series type by particle id (types 1 NiAl, 2 Al2O3, 3 walls), or a
-  DataFrame with columns ``id`` and ``type``. Where it is optional, the pair type is
-  decoded from the contact's ``pair`` column instead.
-* ``radii``: Series radius [m] by particle id, or a DataFrame with ``id`` and ``radius``.
-
-A contact shared by two MPI ranks is dumped by both ranks, possibly with the ids swapped;
-every function first keeps one row per unordered id pair (:func:`unique_contacts`). Only
-contacts whose two particles belong to a phase of ``phase_names`` are counted: contacts with
-walls (type 3) or any other type are ignored.
-
-Pair types are labelled ``"<name_k>-<name_l>"`` from ``phase_names``: first the like pairs
-(``NiAl-NiAl``, ``Al2O3-Al2O3``), then the mixed ones (``NiAl-Al2O3``), in the order of the
-``phase_names`` keys. Results over all phase contacts are labelled ``"all"``.
+Inputs are the DataFrames of :mod:`liggghts_sinter.readers`: ``contacts`` (one frame of the
+contact ``dump local``, columns :data:`liggghts_sinter.pair_history.CONTACT_COLUMNS`: state 0
+compaction / 1 sintering / 2 bond, neck a [m], pair = 100 min(type) + max(type)), ``atom_types``
+(type by particle id; optional where the pair column decodes it) and ``radii`` (radius by id).
+A contact dumped by two MPI ranks is counted once (:func:`unique_contacts`); contacts with walls
+or with types outside ``phase_names`` are ignored. Pair types are labelled ``"<name_k>-<name_l>"``,
+the like pairs first; results over all phase contacts are labelled ``"all"``.
 """
 from __future__ import annotations
 

@@ -1,45 +1,17 @@
-"""The loop's DEM stage: the numbers the loop reports at the end, from DEM runs (A68).
+"""The loop's DEM stage: the numbers the loop reports at the end, from DEM runs (A68-A72).
 
-The reduced model drives the search (milliseconds a curve); it does not densify exactly as the
-DEM specimen does. So the calibrated values are carried over to DEM by an input space mapping
-(Bandler et al., IEEE Trans. MTT 42 (1994) 2536): for each reported model (baseline, final)
-1. *map*: DEM runs with the reduced model's values p on the fitted curves give D(p); the reduced
-   model is refitted to D(p) in the calibrated pair's log10_dD0_ref and its green density
-   (bounded least squares), which gives the shift s = Δlog10 δD0 that makes the
-   reduced model densify like the DEM specimen (reported beside it: the offset of the DEM curve's
-   first point against the specimen's packing fraction, i.e. densification before the data);
-   With ``iterations`` N > 1 the step is repeated N − 1 times on the fitted curves (aggressive space
-   mapping): the shift s_k re-extracted from DEM runs at p_k gives p_k+1 = p* − s_k.
-   With ``refits`` N > 0, N defect-correction steps follow on the fitted curves (:mod:`.refit`,
-   A71): the DEM curves at p_k correct the reduced model, which is calibrated on the data again.
-2. *run*: DEM with the mapped values on every fitted and held-out curve: the before/after table
-   of the report. The specimen is the map step's (φ = the fit's green density) unless the DEM
-   curves started farther than OFFSET_TOLERANCE from the green density (a pressed curve: the
-   loading ramp compacts the specimen); then one generated at φ − that offset. With ``seeds`` N > 1
-   the run step is repeated on N − 1 fresh specimens of the same φ (seed + REPLICA_SEED_STEP·k): the
-   refit calibrated on the first, so the report's DEM curves are the fresh ones' mean, and the
-   verdict asks each fresh specimen to agree (A72).
-Each DEM run starts at room temperature: a curve that starts hot is preceded by a heating ramp
-from 20 °C at its first heating rate, a pressed curve by a 5-min loading ramp at 20 °C (as in.cycle),
-and the DEM curve is compared at the data's times after that prelude. A pressureless DEM specimen
-looser than its jamming point does not push its box out when its particles expand (they expand
-into the pores), while a real compact expands as a whole: its relative density is taken as
-ρ_rel (Eq. 15) / (1 + α (T − 20 °C))³, α the volume-weighted expansion of the particles (A68). Quasi-static check: max
-kinetic / elastic energy over the data window (a pressureless specimen from the row after its
-contacts start to sinter: before, it carries no load and the ratio is undefined, and the row at
-the activation step sees every driving force switched on in that unloaded packing);
-with ``halving`` the final model's first fitted curve once more at half the time scale (A19),
-and when that moves its final ρ_rel by 0.005 or more, at a quarter: converged when either agrees
-(a specimen of a few hundred particles scatters between runs by up to ~0.01, A68).
-The time scale adapts to the specimen's strain rate (A70, ``adapt_rate``; the cycle's rule and
-rate), at least ``time_scale`` where contacts sinter and 10x that where none does, at most 15x /
-100x; the halving run halves the bounds and the rate.
-
-The DEM specimen (:func:`dem_powder`): the dataset's particle types with Table 1's size
-distribution of the type's name (of Al2O3 for a powder Table 1 does not have) scaled to the
-dataset's mean diameter; a scale factor f < 1 of the sizes comes with masses × 1/f², dt_real × f
-and the neighbour skin × f, which keeps the time step and the quasi-static parameter of the
-Table 1 specimen (A68).
+The reduced model drives the search; it does not densify exactly as the DEM specimen does, so the
+calibrated values are carried over by an input space mapping (Bandler et al., IEEE Trans. MTT 42
+(1994) 2536): *map* — DEM runs at the reduced model's values on the fitted curves give the shift of
+log10 δD0 that makes the reduced model densify like the DEM specimen (``iterations`` repeat it;
+``refits`` add defect-correction steps, :mod:`.refit`, A71); *run* — DEM at the mapped values on
+every fitted and held-out curve, on ``seeds`` specimens (the report's DEM curves are the fresh
+ones' mean, A72). Each run starts at room temperature (a heating or loading prelude), a
+pressureless specimen's density is corrected for its thermal expansion, the runs are checked
+quasi-static and, with ``halving``, converged in the time scale (A19, A70). The DEM specimen
+(:func:`dem_powder`): Table 1's size distribution scaled to the dataset's mean diameter, with the
+masses, time step and skin scaled so that the time step and quasi-static parameter stay the Table 1
+specimen's (A68).
 """
 from __future__ import annotations
 

@@ -1,46 +1,11 @@
 """A measured dataset: a description file (TOML) naming the material system, the powder, the
-green density, the noise level and, per curve, its CSV and its furnace program.
+green density, the noise level and, per curve, its CSV and its furnace program — a constant-rate
+ramp, an isothermal hold, segments (ramps, holds, pressure steps) or the curve's own measured
+record — and, for a raw dilatometer log, its initial length and declared corrections.
 
-Format (``examples/measured/*/dataset.toml``; paths relative to the description file; the keys
-and their meaning: :data:`DATASET_KEYS`, :data:`CURVE_KEYS`; docs "Your own data")::
-
-    [dataset]
-    name = "..."                      # what it is
-    source = "..."                    # where the measurements come from (citation)
-    material = "../../materials/alumina.toml"
-    types = [1]                       # particle types of the table in the powder
-    diameters_um = [0.3]              # mean particle diameter per type [um]
-    green_density = 0.587             # relative density at the start (a curve may give its own)
-    noise = 0.005                     # 1-sigma of a point (optional; see Dataset.sigma)
-    kind = "digitised"                # "digitised" | "dilatometer" | "model"
-
-    [[curve]]                         # a constant-rate ramp (then an optional hold)
-    file = "alumina_5Cpm.csv"
-    T_start_C = 1000.0
-    T_end_C = 1525.0
-    rate_K_per_min = 5.0
-
-    [[curve]]                         # isothermal: a hold at T_start_C
-    file = "iso.csv"
-    T_start_C = 1450.0
-    hold_min = 120.0
-
-    [[curve]]                         # segments: ramps, holds, pressure steps
-    file = "hp.csv"
-    T_start_C = 20.0
-    segments = [{to_C = 1400, rate_K_per_min = 20, pressure_MPa = 30}, {hold_min = 30}]
-
-    [[curve]]                         # the curve's own time_s, temperature_C[, pressure_MPa] record
-    file = "furnace.csv"
-    program = "measured"
-
-    [[curve]]                         # a raw dilatometer record (time, T, dL): readers.dilatometer
-    file = "run1.csv"
-    dilatometer = {L0_mm = 12.0, alpha_per_K = 0.0}
-
-Points without ``time_s`` lie on a program whose temperature rises throughout: t from T. Every
-problem raises ``ValueError`` naming the file (and the CSV line where a point is outside its
-program).
+:func:`load_dataset` reads and checks it (``ValueError`` naming the file, and the CSV line where a
+point is outside its program). The format with every key: docs/loop-data.md (the keys and their
+meaning are also :data:`DATASET_KEYS` and :data:`CURVE_KEYS`); the choices: A75.
 """
 from __future__ import annotations
 

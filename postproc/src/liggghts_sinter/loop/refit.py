@@ -1,19 +1,12 @@
-"""The DEM stage's refit: output space mapping (defect correction) of the calibrated parameters.
+"""The DEM stage's refit: output space mapping (defect correction) of the calibrated parameters (A71).
 
-The input space mapping of :mod:`.confirm` shifts one parameter (log10 δD0) so that the reduced
-model densifies like the DEM specimen; a shift cannot carry over a difference in the curve's
-*shape*, e.g. the reduced model's missing final-stage slowdown under pressure (A53), which drives
-the reduced fit of a pressed curve to a bound of ΔH_gb (README, the paper's case). The refit
-works on the DEM curve itself (Echeverría & Hemker, Comput. Methods Appl. Math. 5 (2005) 107:
-defect correction with a surrogate). At the values p_k, with the DEM curves D(p_k) and the reduced
-model's R(p_k) on the fitted curves, the defect d_k = D(p_k) − R(p_k) is a curve per fitted curve;
-the reduced model corrected by it, R(p) + d_k, is calibrated on the data (the fit's parameters
-except the green density, which the DEM specimen fixes; the search's bounds about the material
-table's values), which gives
-p_k+1. The corrected model equals the DEM at p_k and moves with the reduced model's sensitivities
-around it, so a fixed point p = p_k+1 = p_k is a DEM fit to the data up to the difference of the
-two models' sensitivities (first-order optimality with the reduced model's Jacobian). Each step
-costs one DEM run per fitted curve (A71).
+A shift of log10 δD0 (the input space mapping of :mod:`.confirm`) cannot carry over a difference
+in the curve's shape. The refit works on the DEM curve itself (Echeverría & Hemker, Comput. Methods
+Appl. Math. 5 (2005) 107): at p_k the defect d_k = D(p_k) − R(p_k) of the DEM curves against the
+reduced model corrects the reduced model, and R(p) + d_k is calibrated on the data (the fit's
+parameters except the green density, which the DEM specimen fixes), which gives p_k+1. A fixed point
+is a DEM fit to the data up to the two models' different sensitivities. One DEM run per fitted
+curve and step.
 """
 from __future__ import annotations
 

@@ -1,23 +1,13 @@
 """The loop: calibrate, look at the residual, try every candidate effect, keep what the held-out
 data and an information criterion both support, refit with it (A62, A76).
 
-* Every calibration is multi-started (the baseline from the best decades of a scan of
-  log10_dD0_ref, a candidate from the current fit with its effect's parameters at their default
-  and at Latin-hypercube points of their bounds) and assessed (:func:`.calibrate.assess`): a
-  candidate whose fit did not converge, ends at a bound or cannot be identified by this dataset
-  (:func:`.candidates.identifiable`) is "not judged", with the reason.
-* The held-out gate (:func:`design`): with three or more fitted curves, leave one curve out;
-  with fewer, leave one block of every curve out (``blocks`` contiguous blocks in time, default
-  3); the validation curves are a second gate (they must not get worse), or the only one.
-* Among the candidates that pass (held-out RMSE to at most H_GAIN of the current model's), the
-  one with the smallest BIC is switched on if BIC falls by at least DELTA_BIC; the search repeats
-  on top of it (up to ``max_effects``). With nothing held out, BIC alone decides, and the report
-  says so.
-* Declared values are measurements: the green density (and every quantity of the dataset's
-  ``uncertainty`` table) enters the fit as a prior term; a fitted value more than 3 sigma from it is
-  evidence (:func:`evidence`). Pairs of parameters the data cannot separate are named with the
-  measurement that would (:func:`degeneracies`); table inputs the residual points at are named
-  (:func:`table_suspects`).
+Every fit is multi-started and assessed; a candidate is judged only on a fit that worked and where
+the dataset can identify it. The held-out gate (:func:`design`) leaves out each curve with three
+or more fitted curves, else blocks of every curve; the validation curves must not get worse. Of
+the candidates that pass, the smallest BIC wins if it falls by at least DELTA_BIC. Declared values
+are priors; evidence against them, parameter pairs the data cannot separate and the table inputs
+the residual points at are named (:func:`evidence`, :func:`degeneracies`, :func:`table_suspects`).
+How to read the verdicts: docs/loop-data.md.
 """
 from __future__ import annotations
 

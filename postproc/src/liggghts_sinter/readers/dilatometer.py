@@ -1,20 +1,11 @@
 """A raw push-rod dilatometer record (CSV) as a densification curve.
 
-Columns (the header names the unit; other columns are ignored; ``#`` lines are comments;
-separated by commas, semicolons or tabs):
-
-* time: ``time_s``, ``time_min`` or ``time_h``
-* temperature: ``temperature_C`` or ``temperature_K`` (of the specimen's thermocouple)
-* length change ΔL = L − L0: ``dL_um``, ``dL_mm``, ``dL_m``, ``dL_percent`` (of L0) or ``dL_over_L0``
-* optionally ``pressure_MPa``
-
-Relative density by isotropic shrinkage (ASTM E228 conventions: ΔL from the specimen's initial
-length L0 at the record's first row, where the green density ρ0 holds):
-ρ = ρ0 (L0 / (L0 + ΔL_c))³, ΔL_c the length change after the corrections declared (none by
-default): ``alpha_per_K`` subtracts the specimen's own thermal expansion L0 α (T − T_first);
-``baseline`` (a calibration run of the instrument, columns temperature and ΔL as above) subtracts
-its ΔL(T) − ΔL(T_first), interpolated in temperature. An expansion left in stays a candidate
-effect of the loop (``dilatometer_expansion``).
+Columns name their unit: a time (``time_s``, ``time_min``, ``time_h``), a temperature
+(``temperature_C``, ``temperature_K``), the length change ΔL = L − L0 (``dL_um``, ``dL_mm``,
+``dL_m``, ``dL_percent``, ``dL_over_L0``), optionally ``pressure_MPa``; ``#`` lines are comments;
+commas, semicolons or tabs separate. ρ = ρ0 (L0 / (L0 + ΔL_c))³ (isotropic shrinkage from L0 at the
+first row, ASTM E228), ΔL_c after the declared corrections only: ``alpha_per_K`` (the specimen's
+expansion) and ``baseline`` (a calibration run, subtracted by temperature). docs/loop-data.md.
 """
 from __future__ import annotations
 

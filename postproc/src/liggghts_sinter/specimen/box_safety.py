@@ -1,27 +1,14 @@
 """Periodic images and the pressed box: is a specimen large enough for its largest particles?
 
-LIGGGHTS keeps one contact history per partner id, so a particle that touches two periodic images
-of one other particle would share one neck between both contacts (A21); fix sinter/press stops such
-a run on reneighbouring. This module decides it when the specimen is made (A25): along an axis of
-length L a particle a touches two images of b when L < 2 f (r_a + r_b), so a specimen is safe when,
-in the densest state the process reaches, every box length exceeds
-
-    2 f E (r_1 + r_2)        r_1, r_2: the two largest radii at room temperature
-                             f = BOND_RANGE: bonds act, and the runtime check looks, this far (A12)
-                             E: the largest radial thermal expansion (A15), 1 + alpha_max (T_max - T_ref)
-                                for the material table's largest alpha and the process's hottest T
-
-The lateral lengths (the die, A8) keep their present value (the open die follows at most the thermal
-contraction of the specimen in cooling, which E covers); the punch length falls to
-L_z = V_solid / (L_x L_y rho_max) at the densest relative density rho_max (Eq. 15 with the solid
-volume; never above the present L_z). The C++ twin, used by fix sinter/press at the start of a run,
-is src_plugin/periodic_image_rule.h; :func:`periodic_image_check` and :func:`image_message` mirror it.
-
-Remedies, in this order (A26, A27): a cube when it is safe (the full Table 1 specimen); else a box
-taller than wide by rho_max / phi, which ends cubic when pressed to rho_max (the largest smallest
-length a box of that volume can have); else the diameters capped so that two particles of the cap
-fit that box, each phase's distribution refitted to its Table 1 mean and std below the cap. Where the
-refit is impossible, the specimen is refused with the smallest safe scale for its seed.
+LIGGGHTS keeps one contact history per partner id, so a particle touching two periodic images of
+one other particle would share one neck between both contacts (A21). A specimen is safe (A25) when,
+in the densest state the process reaches, every box length exceeds 2 f E (r_1 + r_2): r_1, r_2 the
+two largest radii, f the bond range (A12), E the largest thermal expansion (A15); the punch length
+falls to V_solid / (L_x L_y rho_max). :func:`periodic_image_check` and :func:`image_message` mirror
+the C++ twin src_plugin/periodic_image_rule.h that fix sinter/press applies at the start of a run.
+Remedies (A26, A27): a cube where safe; else a box taller than wide by rho_max / phi; else the
+diameters capped (each phase refitted to its Table 1 mean and std); else a refusal naming the
+smallest safe scale.
 """
 from __future__ import annotations
 
