@@ -93,7 +93,9 @@ def liggghts_binary(liggghts=None) -> Path:
     if not candidate or not Path(candidate).is_file():
         raise FileNotFoundError(f"no LIGGGHTS binary ({candidate or 'liggghts not on PATH, LIGGGHTS_BIN unset'}): "
                                 "give --liggghts PATH (e.g. build/bin/liggghts) or set LIGGGHTS_BIN")
-    return Path(candidate)
+    if not os.access(candidate, os.X_OK):
+        raise FileNotFoundError(f"the LIGGGHTS binary {candidate} is not executable")
+    return Path(candidate).resolve()         # absolute: the runs start in their own folders
 
 
 def run_generate(out_dir, matfile, liggghts=None, phi: float = 0.60, nprocs: int = 1,
