@@ -108,10 +108,11 @@ L0_MM, ALPHA = 12.0, 8e-6
 
 
 def dilatometer_log(path, t_s, T, rho, rho0=0.587, alpha=ALPHA):
-    """The push-rod record of a specimen of density rho: L = L0 (rho0 / rho)^(1/3) with its thermal
-    expansion alpha (T - T0) on top, dL in um, time in min, semicolons, an instrument preamble."""
+    """The push-rod record of a specimen of density rho: its sintering length L0 (rho0 / rho)^(1/3)
+    expanded by its thermal expansion, times (1 + alpha (T - T0)); dL in um, time in min,
+    semicolons, an instrument preamble."""
     L0 = L0_MM * 1000.0
-    L = L0 * (rho0 / rho) ** (1 / 3) + L0 * alpha * (T - T[0])
+    L = L0 * (rho0 / rho) ** (1 / 3) * (1 + alpha * (T - T[0]))
     lines = ["# instrument: push-rod dilatometer (test)", "# specimen: alumina, L0 12 mm",
              "time_min;temperature_C;dL_um;force_N"]
     lines += [f"{ti / 60:.6f};{Ti:.4f};{Li - L0:.6f};0.2" for ti, Ti, Li in zip(t_s, T, L)]
@@ -138,7 +139,7 @@ def test_raw_dilatometer_log(tmp_path, capsys):
     # no correction declared: the expansion stays in the density, for the loop to find
     (tmp_path / "d2.toml").write_text(toml.replace(f", alpha_per_K = {ALPHA}", ""))
     left_in = load_dataset(tmp_path / "d2.toml").curves[0].data.relative_density.to_numpy()
-    L_over_L0 = (0.587 / rho) ** (1 / 3) + ALPHA * (s.temperature_C(t) - 1000.0)
+    L_over_L0 = (0.587 / rho) ** (1 / 3) * (1 + ALPHA * (s.temperature_C(t) - 1000.0))
     assert np.allclose(left_in, 0.587 / L_over_L0 ** 3, rtol=0, atol=1e-8)
 
 

@@ -3,9 +3,10 @@
 Columns name their unit: a time (``time_s``, ``time_min``, ``time_h``), a temperature
 (``temperature_C``, ``temperature_K``), the length change ΔL = L − L0 (``dL_um``, ``dL_mm``,
 ``dL_m``, ``dL_percent``, ``dL_over_L0``), optionally ``pressure_MPa``; ``#`` lines are comments;
-commas, semicolons or tabs separate. ρ = ρ0 (L0 / (L0 + ΔL_c))³ (isotropic shrinkage from L0 at the
-first row, ASTM E228), ΔL_c after the declared corrections only: ``alpha_per_K`` (the specimen's
-expansion) and ``baseline`` (a calibration run, subtracted by temperature). docs/loop-data.md.
+commas, semicolons or tabs separate. ρ = ρ0 (L0 / L)³ (isotropic shrinkage from L0 at the first row,
+ASTM E228) with L the sintering length after the declared corrections only: ``baseline`` (a
+calibration run of the instrument, its ΔL(T) subtracted) and ``alpha_per_K`` (the specimen's own
+expansion, which scales its present length: L = (L0 + ΔL) / (1 + α (T − T_first))). docs/loop-data.md.
 """
 from __future__ import annotations
 
@@ -92,7 +93,6 @@ def read_dilatometer(path, L0_mm: float, green_density: float, alpha_per_K: floa
     if step.size:
         raise ReadError(path, body[step[0] + 1][0], f"{tname} does not increase ({t[step[0] + 1]:g} s after {t[step[0]]:g} s)")
     T, dL = _length_change(path, header, body, L0)
-    dL = dL - alpha_per_K * L0 * (T - T[0])
     if baseline is not None:
         Tb, dLb = _length_change(Path(baseline), *_table(Path(baseline)), L0)
         order = np.argsort(Tb)
@@ -102,7 +102,8 @@ def read_dilatometer(path, L0_mm: float, green_density: float, alpha_per_K: floa
             raise ReadError(path, body[out[0]][0], f"temperature {T[out[0]]:g} degC is outside the baseline "
                                                    f"{baseline} ({Tb[0]:g} .. {Tb[-1]:g} degC)")
         dL = dL - (np.interp(T, Tb, dLb) - np.interp(T[0], Tb, dLb))
-    L = L0 + dL
+    # the specimen's own expansion scales its present length: L = L_sinter (1 + alpha (T - T_first))
+    L = (L0 + dL) / (1.0 + alpha_per_K * (T - T[0]))
     bad = np.flatnonzero(L <= 0)
     if bad.size:
         raise ReadError(path, body[bad[0]][0], f"the length L0 + dL = {L[bad[0]]:g} m is not > 0 (L0_mm, the dL unit?)")
@@ -120,6 +121,6 @@ def read_dilatometer(path, L0_mm: float, green_density: float, alpha_per_K: floa
     else:
         p = np.zeros(t.size)
     df = pd.DataFrame({"time_s": t - t[0], "temperature_C": T, "relative_density": rho, "pressure_MPa": p,
-                       "dL_over_L0": dL / L0})
+                       "dL_over_L0": L / L0 - 1.0})
     df.attrs.update(source=str(path), lines=[n for n, _ in body])
     return df
