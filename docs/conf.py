@@ -13,11 +13,11 @@ project = "liggghts-sinter"
 author = "the liggghts-sinter developers"
 copyright = "2026, the liggghts-sinter developers"
 
-extensions = ["myst_parser", "sphinx.ext.autodoc", "sphinx.ext.napoleon", "sphinx.ext.mathjax", "results"]
+extensions = ["myst_parser", "sphinx.ext.autodoc", "sphinx.ext.napoleon", "sphinx.ext.mathjax", "results", "gallery"]
 myst_enable_extensions = ["colon_fence", "dollarmath", "deflist"]
 myst_heading_anchors = 3
 source_suffix = {".md": "markdown"}
-exclude_patterns = ["_build", "_generated/*.part.md"]
+exclude_patterns = ["_build", "_generated/*.part.md", "gallery/README.md"]
 html_theme = "pydata_sphinx_theme"
 html_title = "liggghts-sinter"
 html_theme_options = {"navigation_depth": 2, "show_toc_level": 2}
