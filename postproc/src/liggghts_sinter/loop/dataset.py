@@ -58,7 +58,7 @@ DILATOMETER_KEYS = {"L0_mm": (True, "initial specimen length [mm]"),
 _RAMP_KEYS = ("T_end_C", "rate_K_per_min", "hold_min")
 
 
-@dataclass
+@dataclass(eq=False)          # a curve is itself: compared by identity, never by its data
 class Curve:
     label: str
     path: Path
@@ -71,7 +71,7 @@ class Curve:
     noise_estimate: float | None = None          # from a dense record's rows (dilatometer)
 
 
-@dataclass
+@dataclass(eq=False)
 class Dataset:
     path: Path
     name: str
