@@ -156,3 +156,15 @@ def test_watch_with_pid_ends_when_the_process_ends(tmp_path):
     assert proc.poll() is not None                           # it did not stop before the process
     writer.join()
     assert "100.0 %" in out.getvalue().splitlines()[-1]
+
+
+def test_a_cycle_that_ends_just_short_of_progress_1_is_done(tmp_path):
+    """The default run's last thermo row says progress 0.999998 (the last step lands within a step
+    of the program's end): in.cycle's own 'cycle finished' line ends it, exit 0, no ERROR."""
+    log = tmp_path / "log.lammps"
+    log.write_text("LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0)\nSetting up run at Wed Dec 16 10:01:12 2026\n\n"
+                   + HEADER + "\n" + row(1000, 5, 20, 1.01, 0.5, 10) + "\n" + row(2000, 5, 20, 1.01, 0.999998, 0) + "\n"
+                   + "Loop time of 1.0 on 1 procs for 2000 steps with 495 atoms, finish time Wed Dec 16 10:05:17 2026\n"
+                   + "cycle finished: rho_rel 1.01 (Eq. 15), p_zz 7e4 Pa, T 20 degC\n")
+    code = watch(log, pid=2 ** 22 + 12345, interval=0.0, poll=0.01, out=io.StringIO())
+    assert code == 0

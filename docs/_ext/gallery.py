@@ -2,8 +2,8 @@
 
 ``{gallery-figure} NAME`` (a MyST directive; NAME a figure's file name of
 :data:`liggghts_sinter.report.SINGLE_FIGURES`, e.g. ``fig08_density``) reads the figure's table
-from ``docs/gallery/NAME.csv`` -- the CSV that ``liggghts-sinter report RUN --out DIR`` writes
-beside each figure, copied unchanged -- draws it with the package's own plot function for that
+from ``docs/gallery/NAME.csv.gz`` -- the CSV that ``liggghts-sinter report RUN --out DIR`` writes
+beside each figure, gzipped -- draws it with the package's own plot function for that
 figure into ``docs/_generated/gallery/NAME.png`` (git-ignored) and inserts the image as a figure.
 The directive's content is the caption (its first paragraph) and the legend (the rest); a link
 to the CSV follows.
@@ -50,7 +50,7 @@ DOCS = HERE.parent
 GALLERY = DOCS / "gallery"                   # the CSVs (committed)
 GENERATED = DOCS / "_generated" / "gallery"  # the PNGs (made by the build, git-ignored)
 ALLOW_MISSING = "LIGGGHTS_SINTER_DOCS_ALLOW_MISSING"
-COMMAND = "liggghts-sinter report out/hot_press --out DIR, then copy DIR/{name}.csv to docs/gallery/"
+COMMAND = "liggghts-sinter report out/hot_press --out DIR, then gzip -9 -c DIR/{name}.csv > docs/gallery/{name}.csv.gz"
 
 
 # --- the decorations of each figure, from its CSV -------------------------------------------------
@@ -181,7 +181,7 @@ class GalleryFigure(Directive):
             raise GalleryError(f"gallery-figure: unknown figure {name!r} (known: {', '.join(FIGURES)})")
         env = self.state.document.settings.env
         env.gallery_figures.setdefault(env.docname, set()).add(name)
-        csv = GALLERY / f"{name}.csv"
+        csv = GALLERY / f"{name}.csv.gz"
         rel_csv = csv.relative_to(DOCS.parent).as_posix()
         env.note_dependency(str(csv))       # a missing dependency makes Sphinx read the page again
         if not csv.is_file():
@@ -209,7 +209,7 @@ class GalleryFigure(Directive):
                 figure += nodes.legend("", *rest)
         data = nodes.paragraph()
         data += nodes.Text("Data: ")
-        data += addnodes.download_reference("", "", nodes.literal(text=f"{name}.csv"),
+        data += addnodes.download_reference("", "", nodes.literal(text=f"{name}.csv.gz"),
                                             reftarget="/" + csv.relative_to(DOCS).as_posix(),
                                             refdoc=env.docname, refexplicit=True)
         data += nodes.Text(f", {len(table)} rows: the figure's table as ")

@@ -65,12 +65,15 @@ class ThermoState:
         self.finished_at: datetime | None = None      # "finish time" of the last closed run block
         self.total_wall_s: float | None = None
         self.error: str | None = None
+        self.finished_line = False                    # in.cycle's own last line, "cycle finished: ..."
         self._columns: list[str] | None = None
 
     @property
     def cycle_done(self) -> bool:
-        """The cycle's program is complete: progress 1 and its run block closed, or the log's end."""
-        return self.total_wall_s is not None or (self._columns is None and self.values.get("progress", 0) >= 1 - 1e-9)
+        """The cycle's program is complete: in.cycle's "cycle finished" line, progress 1 and its run
+        block closed, or the log's end."""
+        return self.finished_line or self.total_wall_s is not None or \
+            (self._columns is None and self.values.get("progress", 0) >= 1 - 1e-9)
 
     def elapsed(self, now: datetime) -> float | None:
         """Wall seconds since the first run started: to ``now``, or to the log's end once the cycle is done."""
@@ -106,6 +109,8 @@ class ThermoState:
             self.total_wall_s = 3600.0 * h + 60.0 * m + s
         elif words[0].startswith("ERROR"):
             self.error = line.strip()
+        elif line.startswith("cycle finished"):
+            self.finished_line = True
         elif self._columns is not None and len(words) == len(self._columns):
             try:
                 row = [float(w) for w in words]
