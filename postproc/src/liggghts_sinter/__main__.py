@@ -50,7 +50,11 @@ def _generate_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--dilute", action="store_true",
                    help="a loose specimen that holds together (A69): the dense specimen of more particles, then "
                         "particles removed at random down to --phi (required, below --phi-start)")
-    from .specimen.generator import DENSE_PHI_START, JAM_PRESSURE
+    from .specimen.generator import DENSE_PHI_START, JAM_PRESSURE, PACKERS
+    p.add_argument("--packer", choices=PACKERS, default="liggghts",
+                   help="how the specimen is compacted: liggghts (the package's lammps/in.generate, default) or "
+                        "force-biased (the jammed specimen, as --dense, by the force-biased algorithm in Python: "
+                        "seconds; not relaxed by LIGGGHTS, no binary needed)")
     p.add_argument("--phi-start", type=float, default=DENSE_PHI_START,
                    help=f"with --dense: packing fraction of the first contraction (default {DENSE_PHI_START}, random "
                         "close packing of equal spheres, below the jamming point of any size mixture)")
@@ -88,12 +92,13 @@ def _generate(args) -> int:
         phases = specimen.select_phases(args.phases or [p["type"] for p in table1], dict(args.size_file), table1)
         if args.dilute and (args.dense or args.phi is None):
             raise ValueError("--dilute needs --phi (the packing fraction to dilute to) and excludes --dense")
+        dense = args.dense or (args.packer == "force-biased" and not args.dilute)   # force-biased: the jammed one
         res = specimen.generate(args.out, args.materials, phases, scale=args.scale, seed=args.seed,
                                 phi_loose=args.phi_loose, mass_scale=args.mass_scale,
-                                phi=args.phi if args.phi is not None else (specimen.DENSE_PHI_MAX if args.dense else 0.60),
+                                phi=args.phi if args.phi is not None else (specimen.DENSE_PHI_MAX if dense else 0.60),
                                 jam_pressure=args.jam_pressure if args.dense else 0.0, phi_start=args.phi_start,
                                 compact=args.compact, nprocs=args.np, ncell=args.ncell, gap=args.contact_gap,
-                                liggghts=args.liggghts, rho_max=args.rho_max, dilute=args.dilute)
+                                liggghts=args.liggghts, rho_max=args.rho_max, dilute=args.dilute, packer=args.packer)
     except (ValueError, RuntimeError, OSError) as exc:
         return _fail(exc)
     verdict = ("all checks passed" if res["ok"] else "CHECKS FAILED") if args.compact else "sizes and loose packing only"

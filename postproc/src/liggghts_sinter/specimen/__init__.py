@@ -8,6 +8,7 @@ contraction of the boundaries. Here, by concern:
 * :mod:`.packing`: the loose random packing, contacts, fabric and uniformity measures;
 * :mod:`.data_file`: writing the LAMMPS data file;
 * :mod:`.dilution`: a loose specimen that holds together, as a diluted jammed one (A69);
+* :mod:`.force_biased`: the jammed specimen by the force-biased algorithm, in Python;
 * :mod:`.generator`: the whole procedure with the LIGGGHTS compaction run.
 
 All functions take lengths in metres unless the name says ``_um``.
@@ -15,7 +16,8 @@ All functions take lengths in metres unless the name says ``_um``.
 from . import box_safety
 from .data_file import write_data, write_dump
 from .dilution import DILUTE_BELOW_PHI, dilute_specimen
-from .generator import (DAMPING_STEPS, DENSE_PHI_MAX, DENSE_PHI_START, DILUTE_TOLERANCE, GENERATE_SCRIPT, JAM_DPHI, JAM_PRESSURE, VTOL, generate, liggghts_binary, make_loose,
+from .force_biased import force_biased_packing, relax_packed_specimen, write_packed_specimen
+from .generator import (DAMPING_STEPS, DENSE_PHI_MAX, DENSE_PHI_START, DILUTE_TOLERANCE, GENERATE_SCRIPT, JAM_DPHI, JAM_PRESSURE, PACKERS, VTOL, generate, liggghts_binary, make_loose,
                         rayleigh_time, run_generate, time_step)
 from .packing import (BAND_SIGMAS, CONTACT_GAP, DISPERSION_MAX, FABRIC_MIN, analyse_specimen,
                       ceramic_uniformity, contact_pairs, fabric_anisotropy, loose_packing,
@@ -33,4 +35,5 @@ __all__ = [
     "write_data", "write_dump", "DENSE_PHI_MAX", "DENSE_PHI_START", "JAM_DPHI", "JAM_PRESSURE",
     "GENERATE_SCRIPT", "DAMPING_STEPS", "VTOL", "rayleigh_time", "time_step", "make_loose", "liggghts_binary",
     "run_generate", "generate", "DILUTE_BELOW_PHI", "DILUTE_TOLERANCE", "dilute_specimen", "box_safety",
+    "PACKERS", "force_biased_packing", "write_packed_specimen", "relax_packed_specimen",
 ]

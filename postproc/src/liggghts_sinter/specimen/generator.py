@@ -3,7 +3,8 @@ file (:func:`make_loose`), then LIGGGHTS (the package's ``lammps/in.generate``) 
 periodic box isotropically to the target packing fraction and relaxes it, and the dense specimen
 is checked (:func:`liggghts_sinter.specimen.packing.analyse_specimen`). :func:`generate` runs the
 whole procedure (CLI: ``liggghts-sinter generate``). The material table and the LIGGGHTS binary
-are passed in (no path of the repository is assumed).
+are passed in (no path of the repository is assumed). ``packer="force-biased"`` makes the jammed
+specimen in Python instead (:mod:`.force_biased`).
 """
 from __future__ import annotations
 
@@ -25,10 +26,11 @@ from ..readers.sizes import SIZES_COLUMNS
 from .data_file import write_data
 from . import box_safety
 from .dilution import dilute_specimen
+from .force_biased import write_packed_specimen
 from .packing import CONTACT_GAP, FABRIC_MIN, analyse_specimen, loose_packing
 from .sizes import format_statistics, generate_sizes, size_statistics, table1_phases, with_material_constants
 
-__all__ = ["GENERATE_SCRIPT", "DAMPING_STEPS", "VTOL", "JAM_DPHI", "JAM_PRESSURE", "DENSE_PHI_START", "DENSE_PHI_MAX", "DILUTE_TOLERANCE", "rayleigh_time", "time_step", "make_loose",
+__all__ = ["PACKERS", "GENERATE_SCRIPT", "DAMPING_STEPS", "VTOL", "JAM_DPHI", "JAM_PRESSURE", "DENSE_PHI_START", "DENSE_PHI_MAX", "DILUTE_TOLERANCE", "rayleigh_time", "time_step", "make_loose",
            "liggghts_binary", "run_generate", "generate"]
 
 #: the LIGGGHTS input of the compaction, package data of liggghts_sinter
@@ -41,6 +43,8 @@ JAM_PRESSURE = 1e6      # settled virial pressure [Pa] that counts as jammed (1/
 DENSE_PHI_START = 0.64  # first contraction: random close packing of equal spheres, below any mixture's jam
 DENSE_PHI_MAX = 0.74    # densest it may get (the box is designed for it): above polydisperse jamming
 DILUTE_TOLERANCE = 0.005  # a diluted specimen's packing fraction is this close to the target (one particle ~1e-3)
+#: how the dense specimen is made: LIGGGHTS' contraction (in.generate) or force_biased_packing
+PACKERS = ("liggghts", "force-biased")
 
 
 def rayleigh_time(diameter: float, density: float, E: float, nu: float) -> float:
@@ -128,11 +132,21 @@ def run_generate(out_dir, matfile, liggghts=None, phi: float = 0.60, nprocs: int
     return proc
 
 
+def _log_checks(log, checks, gap, ncell) -> None:
+    """The isotropy and uniformity lines of the generator's output."""
+    log(f"isotropy: fabric ratio {checks['fabric_ratio']:.3f} over {checks['contacts']} contacts "
+        f"(gap < {gap:g} (ri+rj); coordination {checks['coordination']:.2f}; {checks['overlaps']} overlaps, "
+        f"ratio {checks['fabric_ratio_overlaps']:.3f}), required >= {FABRIC_MIN}: {checks['isotropic']}")
+    log(f"uniformity ({ncell}^3 cells): Al2O3 fraction {checks['ceramic_fraction']:.4f}, cells "
+        f"{checks['cell_fraction_min']:.3f} .. {checks['cell_fraction_max']:.3f}, std {checks['cell_fraction_std']:.4f} "
+        f"(random mixture {checks['random_mixture_std']:.4f}; band +-{checks['band']:.3f}): {checks['uniform']}")
+
+
 def generate(out_dir, materials, phases=None, scale: float = 1.0, seed: int = 1, phi_loose: float = 0.3,
              phi: float = 0.60, mass_scale: float = 1.0, compact: bool = True, nprocs: int = 1,
              ncell: int = 3, gap: float = CONTACT_GAP, variables: dict | None = None, log=print,
              liggghts=None, rho_max: float = box_safety.RHO_MAX, jam_pressure: float = 0.0,
-             phi_start: float = DENSE_PHI_START, dilute: bool = False) -> dict:
+             phi_start: float = DENSE_PHI_START, dilute: bool = False, packer: str = "liggghts") -> dict:
     """The procedure of Sec. 3.1 for the material table ``materials`` (a TOML file, e.g.
     examples/materials/nial_al2o3.toml): sizes and loose packing (:func:`make_loose`), then with
     ``compact`` the LIGGGHTS compaction (:func:`run_generate` with the table's include, written to
@@ -148,12 +162,18 @@ def generate(out_dir, materials, phases=None, scale: float = 1.0, seed: int = 1,
     DENSE_PHI_MAX / phi x the particles of ``scale``, in a box designed so that the diluted specimen
     is safe pressed to ``rho_max``, then particles removed at random down to ``phi``
     (:func:`~liggghts_sinter.specimen.dilution.dilute_specimen`; the jammed one stays as jammed.*).
+    ``packer`` "force-biased": the jammed specimen (as with ``jam_pressure``) by
+    :func:`~liggghts_sinter.specimen.force_biased.write_packed_specimen` from the loose packing, in
+    Python, no LIGGGHTS (nor its relaxation: ``relaxed`` None); ``phi`` is the densest it may get.
     Writes out_dir/checks.json and returns its content (statistics, timings, checks, ``ok``, and
     ``periodic_images``: box shape and caps)."""
     out = Path(out_dir)
+    if packer not in PACKERS:
+        raise ValueError(f"packer {packer!r}: one of {', '.join(PACKERS)}")
+    force_biased = packer == "force-biased"
     table = material_tables.load(materials)
     phases = table1_phases(table) if phases is None else with_material_constants(phases, table)
-    if compact:                    # fail before the sizes and the packing are made
+    if compact and not force_biased:    # fail before the sizes and the packing are made
         liggghts = liggghts_binary(liggghts)
     t0 = time.perf_counter()
     phi_target, scale_made, phi_box, rho_box = phi, scale, phi, rho_max
@@ -169,6 +189,8 @@ def generate(out_dir, materials, phases=None, scale: float = 1.0, seed: int = 1,
         rho_box = rho_max * DENSE_PHI_MAX / phi if rho_max > 0 else rho_max
         jam_pressure = jam_pressure if jam_pressure > 0 else JAM_PRESSURE
         phi = DENSE_PHI_MAX
+    if compact and force_biased and not 0 < phi_start < phi:
+        raise ValueError(f"phi_start {phi_start} must be in (0, phi = {phi}): force-biased makes the jammed specimen")
     try:
         loose = make_loose(out, phases, scale_made, seed, phi_loose, mass_scale, phi_box, ntypes=table.ntypes, rho_max=rho_box)
     except ValueError as exc:
@@ -186,7 +208,31 @@ def generate(out_dir, materials, phases=None, scale: float = 1.0, seed: int = 1,
     log(format_statistics(stats))
     log(box_safety.format_report(loose["safety"]))
     ok = True
-    if compact:
+    if compact and force_biased:
+        material_tables.write_include(materials, out.resolve() / "materials.in")    # for relax_packed_specimen
+        t1 = time.perf_counter()
+        packed = write_packed_specimen(out, loose["sizes"], loose["box"], loose["positions"],
+                                       {p["type"]: p["density"] for p in phases}, ntypes=table.ntypes,
+                                       mass_scale=mass_scale, seed=seed, gap=gap)
+        res.update(time_pack_s=time.perf_counter() - t1, packer=packer, packing=packed, relaxed=None,
+                   jammed_at=packed["packing_fraction"] if packed["jammed"] else None)
+        checks = analyse_specimen(out / "dense.dump", read_data_box(out / "dense.data"), ncell=ncell, gap=gap)
+        res.update(checks)
+        res["atoms_lost"] = len(loose["sizes"]) - checks["atoms"]
+        on_target = phi_start - 0.005 <= checks["packing_fraction"] <= phi + 0.005
+        log(f"force-biased packing: {res['time_pack_s']:.1f} s, {packed['iterations']} pushes, "
+            f"{'jammed' if packed['jammed'] else 'NOT jammed (' + packed['stopped'] + ')'} at packing fraction "
+            f"{packed['packing_fraction']:.4f} (box designed for <= {phi}), largest overlap {packed['max_overlap']:.2g} "
+            f"of the smaller radius; not relaxed by LIGGGHTS (relax_packed_specimen)")
+        if dilute:
+            res["dilution"] = dilute_specimen(out, phi_target, seed)
+            res["dilution"].update(coordination_jammed=checks["coordination"], scale_made=scale_made)
+            checks = analyse_specimen(out / "dense.dump", read_data_box(out / "dense.data"), ncell=ncell, gap=gap)
+            res.update(checks, phi=phi_target)
+            on_target = abs(checks["packing_fraction"] - phi_target) <= DILUTE_TOLERANCE
+        ok = bool(packed["jammed"] and res["isotropic"] and res["uniform"] and res["atoms_lost"] == 0 and on_target)
+        _log_checks(log, checks, gap, ncell)
+    elif compact:
         t1 = time.perf_counter()
         matfile = out.resolve() / "materials.in"
         material_tables.write_include(materials, matfile)
@@ -224,12 +270,7 @@ def generate(out_dir, materials, phases=None, scale: float = 1.0, seed: int = 1,
                 f"{res['dilution']['kept']} kept")
         log(f"compaction ({nprocs} rank(s)): {res['time_compact_s']:.1f} s, relaxed: {res['relaxed']}, "
             f"packing fraction {checks['packing_fraction']:.4f} (target {phi_target}), atoms lost {res['atoms_lost']}")
-        log(f"isotropy: fabric ratio {checks['fabric_ratio']:.3f} over {checks['contacts']} contacts "
-            f"(gap < {gap:g} (ri+rj); coordination {checks['coordination']:.2f}; {checks['overlaps']} overlaps, "
-            f"ratio {checks['fabric_ratio_overlaps']:.3f}), required >= {FABRIC_MIN}: {checks['isotropic']}")
-        log(f"uniformity ({ncell}^3 cells): Al2O3 fraction {checks['ceramic_fraction']:.4f}, cells "
-            f"{checks['cell_fraction_min']:.3f} .. {checks['cell_fraction_max']:.3f}, std {checks['cell_fraction_std']:.4f} "
-            f"(random mixture {checks['random_mixture_std']:.4f}; band +-{checks['band']:.3f}): {checks['uniform']}")
+        _log_checks(log, checks, gap, ncell)
     res["ok"] = bool(ok)
     res["time_total_s"] = time.perf_counter() - t0
     (out / "checks.json").write_text(json.dumps(res, indent=1))
