@@ -54,7 +54,7 @@ def _generate_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--packer", choices=PACKERS, default="liggghts",
                    help="how the specimen is compacted: liggghts (the package's lammps/in.generate, default) or "
                         "force-biased (the jammed specimen, as --dense, by the force-biased algorithm in Python: "
-                        "seconds; not relaxed by LIGGGHTS, no binary needed)")
+                        "seconds, no binary needed; not yet the default, A77)")
     p.add_argument("--phi-start", type=float, default=DENSE_PHI_START,
                    help=f"with --dense: packing fraction of the first contraction (default {DENSE_PHI_START}, random "
                         "close packing of equal spheres, below the jamming point of any size mixture)")

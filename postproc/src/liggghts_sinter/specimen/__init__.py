@@ -16,7 +16,7 @@ All functions take lengths in metres unless the name says ``_um``.
 from . import box_safety
 from .data_file import write_data, write_dump
 from .dilution import DILUTE_BELOW_PHI, dilute_specimen
-from .force_biased import force_biased_packing, relax_packed_specimen, write_packed_specimen
+from .force_biased import force_biased_packing, write_packed_specimen
 from .generator import (DAMPING_STEPS, DENSE_PHI_MAX, DENSE_PHI_START, DILUTE_TOLERANCE, GENERATE_SCRIPT, JAM_DPHI, JAM_PRESSURE, PACKERS, VTOL, generate, liggghts_binary, make_loose,
                         rayleigh_time, run_generate, time_step)
 from .packing import (BAND_SIGMAS, CONTACT_GAP, DISPERSION_MAX, FABRIC_MIN, analyse_specimen,
@@ -35,5 +35,5 @@ __all__ = [
     "write_data", "write_dump", "DENSE_PHI_MAX", "DENSE_PHI_START", "JAM_DPHI", "JAM_PRESSURE",
     "GENERATE_SCRIPT", "DAMPING_STEPS", "VTOL", "rayleigh_time", "time_step", "make_loose", "liggghts_binary",
     "run_generate", "generate", "DILUTE_BELOW_PHI", "DILUTE_TOLERANCE", "dilute_specimen", "box_safety",
-    "PACKERS", "force_biased_packing", "write_packed_specimen", "relax_packed_specimen",
+    "PACKERS", "force_biased_packing", "write_packed_specimen",
 ]

@@ -12,8 +12,9 @@ s_out shrinks by ``contraction`` x the outer spheres' mean relative overlap (plu
 tolerance), which slows as the outer and inner packing fractions close in. The run ends when the
 two meet, the jam, or after ``max_iterations`` pushes.
 
-:func:`write_packed_specimen` writes the generator's files from it; :func:`relax_packed_specimen`,
-the LIGGGHTS relaxation of such a specimen, is not yet called by the generator.
+:func:`write_packed_specimen` writes the generator's files from it: a specimen without overlaps,
+so force-free as it is. Not yet the default of ``generate --dense``: its start of the cycle is still
+to be compared with the LIGGGHTS route's (A77).
 """
 from __future__ import annotations
 
@@ -28,7 +29,7 @@ from scipy.spatial import cKDTree
 from .data_file import write_data, write_dump
 
 __all__ = ["PHI_START", "CONTRACTION", "FORCE_TOLERANCE", "MEET_TOLERANCE", "MAX_ITERATIONS",
-           "force_biased_packing", "largest_overlaps", "write_packed_specimen", "relax_packed_specimen"]
+           "force_biased_packing", "largest_overlaps", "write_packed_specimen"]
 
 PHI_START = 0.85        # outer packing fraction at the start: above the jam of sphere mixtures like Table 1's
 CONTRACTION = 0.9       # s_out shrinks by this x the mean relative overlap per relaxed stage
@@ -250,17 +251,3 @@ def write_packed_specimen(out_dir, sizes, box, positions, densities, ntypes: int
     info.update(box=L.tolist(), scale=float(scale), contact_gap=gap,
                 coordination_by_type={int(t): float(z[types == t].mean()) for t in np.unique(types)})
     return info
-
-
-def relax_packed_specimen(out_dir, matfile, phi: float, dt: float, gamma: float, vtol: float, liggghts=None,
-                          nprocs: int = 1, variables: dict | None = None, timeout: float | None = None):
-    """The LIGGGHTS relaxation of a packed specimen (not yet called by the generator): the package's
-    in.generate on out_dir/packed.data, contracted to ``phi`` (its own packing fraction: no
-    contraction, one step) and relaxed at constant volume until v_rms < ``vtol``, without the jam
-    search (pjam 0); writes out_dir/dense.{restart,data,dump} and log.liggghts. ``dt``, ``gamma``,
-    ``vtol``: make_loose's. Returns run_generate's result (RuntimeError if LIGGGHTS fails)."""
-    from .generator import run_generate     # generator imports this module
-    out = Path(out_dir).resolve()
-    v = dict(data=out / "packed.data", out=out / "dense", ncompact=1, pjam=0, dt=dt, gamma=gamma, vtol=vtol)
-    v.update(variables or {})
-    return run_generate(out, matfile, liggghts, phi, nprocs, v, timeout=timeout)

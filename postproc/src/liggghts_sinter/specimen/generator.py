@@ -47,6 +47,17 @@ DILUTE_TOLERANCE = 0.005  # a diluted specimen's packing fraction is this close 
 PACKERS = ("liggghts", "force-biased")
 
 
+def _finite(x):
+    """``x`` with every NaN or infinite float replaced by None (JSON has no NaN)."""
+    if isinstance(x, dict):
+        return {k: _finite(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_finite(v) for v in x]
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x
+
+
 def rayleigh_time(diameter: float, density: float, E: float, nu: float) -> float:
     """Rayleigh wave time pi r sqrt(rho/G) / (0.1631 nu + 0.8766) of a sphere [s]."""
     G = E / (2 * (1 + nu))
@@ -209,7 +220,7 @@ def generate(out_dir, materials, phases=None, scale: float = 1.0, seed: int = 1,
     log(box_safety.format_report(loose["safety"]))
     ok = True
     if compact and force_biased:
-        material_tables.write_include(materials, out.resolve() / "materials.in")    # for relax_packed_specimen
+        material_tables.write_include(materials, out.resolve() / "materials.in")    # for the cycle, as the other route
         t1 = time.perf_counter()
         packed = write_packed_specimen(out, loose["sizes"], loose["box"], loose["positions"],
                                        {p["type"]: p["density"] for p in phases}, ntypes=table.ntypes,
@@ -223,7 +234,7 @@ def generate(out_dir, materials, phases=None, scale: float = 1.0, seed: int = 1,
         log(f"force-biased packing: {res['time_pack_s']:.1f} s, {packed['iterations']} pushes, "
             f"{'jammed' if packed['jammed'] else 'NOT jammed (' + packed['stopped'] + ')'} at packing fraction "
             f"{packed['packing_fraction']:.4f} (box designed for <= {phi}), largest overlap {packed['max_overlap']:.2g} "
-            f"of the smaller radius; not relaxed by LIGGGHTS (relax_packed_specimen)")
+            f"of the smaller radius (no overlaps: force-free without a LIGGGHTS relaxation)")
         if dilute:
             res["dilution"] = dilute_specimen(out, phi_target, seed)
             res["dilution"].update(coordination_jammed=checks["coordination"], scale_made=scale_made)
@@ -273,5 +284,5 @@ def generate(out_dir, materials, phases=None, scale: float = 1.0, seed: int = 1,
         _log_checks(log, checks, gap, ncell)
     res["ok"] = bool(ok)
     res["time_total_s"] = time.perf_counter() - t0
-    (out / "checks.json").write_text(json.dumps(res, indent=1))
+    (out / "checks.json").write_text(json.dumps(_finite(res), indent=1))    # strict JSON: NaN -> null
     return res
