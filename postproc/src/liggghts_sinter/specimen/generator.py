@@ -47,6 +47,15 @@ DILUTE_TOLERANCE = 0.005  # a diluted specimen's packing fraction is this close 
 PACKERS = ("liggghts", "force-biased")
 
 
+def _dilute(out, res, checks, phi_target, seed, scale_made, ncell, gap):
+    """Dilute the jammed specimen in out to phi_target (A69); (its checks, on target)."""
+    res["dilution"] = dilute_specimen(out, phi_target, seed)
+    res["dilution"].update(coordination_jammed=checks["coordination"], scale_made=scale_made)
+    checks = analyse_specimen(out / "dense.dump", read_data_box(out / "dense.data"), ncell=ncell, gap=gap)
+    res.update(checks, phi=phi_target)
+    return checks, abs(checks["packing_fraction"] - phi_target) <= DILUTE_TOLERANCE
+
+
 def _finite(x):
     """``x`` with every NaN or infinite float replaced by None (JSON has no NaN)."""
     if isinstance(x, dict):
@@ -236,11 +245,7 @@ def generate(out_dir, materials, phases=None, scale: float = 1.0, seed: int = 1,
             f"{packed['packing_fraction']:.4f} (box designed for <= {phi}), largest overlap {packed['max_overlap']:.2g} "
             f"of the smaller radius (no overlaps: force-free without a LIGGGHTS relaxation)")
         if dilute:
-            res["dilution"] = dilute_specimen(out, phi_target, seed)
-            res["dilution"].update(coordination_jammed=checks["coordination"], scale_made=scale_made)
-            checks = analyse_specimen(out / "dense.dump", read_data_box(out / "dense.data"), ncell=ncell, gap=gap)
-            res.update(checks, phi=phi_target)
-            on_target = abs(checks["packing_fraction"] - phi_target) <= DILUTE_TOLERANCE
+            checks, on_target = _dilute(out, res, checks, phi_target, seed, scale_made, ncell, gap)
         ok = bool(packed["jammed"] and res["isotropic"] and res["uniform"] and res["atoms_lost"] == 0 and on_target)
         _log_checks(log, checks, gap, ncell)
     elif compact:
@@ -262,11 +267,7 @@ def generate(out_dir, materials, phases=None, scale: float = 1.0, seed: int = 1,
         res.update(checks)
         res["atoms_lost"] = len(loose["sizes"]) - checks["atoms"]
         if dilute:
-            res["dilution"] = dilute_specimen(out, phi_target, seed)
-            res["dilution"].update(coordination_jammed=checks["coordination"], scale_made=scale_made)
-            checks = analyse_specimen(out / "dense.dump", read_data_box(out / "dense.data"), ncell=ncell, gap=gap)
-            res.update(checks, phi=phi_target)
-            on_target = abs(checks["packing_fraction"] - phi_target) <= DILUTE_TOLERANCE
+            checks, on_target = _dilute(out, res, checks, phi_target, seed, scale_made, ncell, gap)
         elif jam_pressure > 0:
             jam = [ln for ln in proc.stdout.splitlines() if ln.startswith("jammed:")]
             res["jammed_at"] = float(jam[-1].split()[3]) if jam else None
