@@ -24,13 +24,16 @@ mkdir -p "$out"
 
 liggghts=${LIGGGHTS_BIN:-$repo/build/bin/liggghts}
 
+job_start=$(date +%s)
 spec="$out/specimen"
+t_specimen=0
 if [ ! -f "$spec/dense.data" ]; then
   echo "== specimen (Table 1, scale $scale, seed $seed$([ "$dense" = 1 ] && echo ", dense")) -> $spec"
   dense_arg=()
   [ "$dense" = 1 ] && dense_arg=(--dense)
   "$py" -m liggghts_sinter generate --out "$spec" --scale "$scale" --seed "$seed" --mass-scale 1e10 --np "$np" \
       --materials "$materials" --liggghts "$liggghts" "${dense_arg[@]}"
+  t_specimen=$(( $(date +%s) - job_start ))
 fi
 
 echo "== hot-press cycle on $np rank(s) -> $out (screen output: $out/screen.txt)"
@@ -56,9 +59,13 @@ if [ "$status" != 0 ] || grep -q "^ERROR" "$out/screen.txt"; then
   grep -m1 "^ERROR" "$out/screen.txt" >&2 || tail -15 "$out/screen.txt" >&2
   exit 1
 fi
-echo "== cycle finished in $(( $(date +%s) - start )) s wall time"
+t_cycle=$(( $(date +%s) - start ))
+echo "== cycle finished in $t_cycle s wall time"
 grep -E "^residual stress|^cycle finished" "$out/screen.txt" || true
 
 echo "== report (key numbers of this run, seed $seed)"
+report_start=$(date +%s)
 "$py" -m liggghts_sinter report "$out" --out "$out/report"
+t_report=$(( $(date +%s) - report_start ))
 echo "== results in $out: log.lammps, particles.dump, contacts.dump, stage_*.restart; report: $out/report/report.md"
+echo "== main job: specimen ${t_specimen} s$([ "$t_specimen" = 0 ] && echo " (reused)"), cycle ${t_cycle} s, report ${t_report} s; $(( $(date +%s) - job_start )) s in all after the set-up"

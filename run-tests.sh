@@ -1,9 +1,18 @@
 #!/usr/bin/env bash
 # The whole test suite: sets up the machine and builds first when needed (scripts/setup.sh).
 #   ./run-tests.sh [pytest args]     e.g. ./run-tests.sh -m "not slow"
+# The test files run on TEST_WORKERS pytest-xdist workers (default 2, one per core of the machine
+# the suite is sized for; a file stays on one worker, so its module fixtures are made once);
+# TEST_WORKERS=0 runs them in this process.
 set -euo pipefail
 repo=$(cd "$(dirname "$0")" && pwd)
 bash "$repo/scripts/setup.sh"
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+# two workers and a test's 2 MPI ranks share the cores: a rank waiting for another yields its core
+# instead of spinning on it
+export OMPI_MCA_mpi_yield_when_idle=1
 cd "$repo"
-exec "${PYTHON:-python3}" -m pytest tests "$@"
+workers=${TEST_WORKERS:-2}
+xdist=()
+[ "$workers" != 0 ] && xdist=(-n "$workers" --dist loadfile)
+exec "${PYTHON:-python3}" -m pytest "${xdist[@]}" tests "$@"

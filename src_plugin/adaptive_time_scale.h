@@ -74,6 +74,15 @@ inline double specimen_strain_rate(double lnV_now, double lnV_then, double dt_pr
   return std::max(box, 3.0 * alpha_max * std::fabs(dTdt));
 }
 
+// the largest scale an adaptive piece may take: its ceiling, or less where the thermal strain rate
+// alone reaches the target (next_time_scale's rate at least 3 alpha |dT/dt|); never below its built scale
+inline double largest_time_scale(const AdaptiveTimeScale &a, bool hot, double built, double alpha_max, double dTdt)
+{
+  const double thermal = 3.0 * alpha_max * std::fabs(dTdt);
+  const double s = thermal > 0.0 ? std::min(a.ceiling_of(hot), a.rate_target / thermal) : a.ceiling_of(hot);
+  return std::max(s, built);
+}
+
 // the next scale from the current one and the measured rate [1/s of process time]; floor <= result
 // <= min(ceiling of the piece, cap), cap the largest scale that keeps the stage's end after the run's end. While
 // the punch servo lags its target (servo_holds false: its error after the last step above

@@ -36,7 +36,7 @@ FixSinterTemperature::FixSinterTemperature(LAMMPS *lmp, int narg, char **arg) :
 {
   scalar_flag = 1;
   vector_flag = 1;
-  size_vector = 17;
+  size_vector = 19;
   global_freq = 1;
   extscalar = 0;
   extvector = 0;
@@ -304,8 +304,7 @@ void FixSinterTemperature::adapt_time_scale()
   samples_lnV_[n_samples_] = lnV;
   ++n_samples_;
   if (n_samples_ < SinterLaw::ADAPT_WINDOW || !map_.adaptive(clock_.t)) return;
-  double alpha_max = 0.0;
-  for (size_t k = 1; k < alpha_.size(); ++k) alpha_max = std::max(alpha_max, alpha_[k]);
+  const double alpha_max = largest_expansion();
   const double rate = SinterLaw::specimen_strain_rate(lnV, samples_lnV_[0], t - samples_t_[0], alpha_max, program_.slope(t));
   const double scale = map_.scale(clock_.t);
   const double steps_to_run_end = static_cast<double>(update->laststep - update->ntimestep);
@@ -353,6 +352,16 @@ double FixSinterTemperature::compute_vector(int n)
     }
     case 15: return std::min(stage_of_step(update->ntimestep + 1), map_.n_stages() + 1);
     case 16: return program_.end_time();
+    case 17:
+    case 18: {
+      // steps the rest needs at the largest scales it may take (18: in the hot pieces alone), the
+      // ETA's count without the densification's own strain, which the fix cannot know ahead (in.cycle)
+      const double alpha_max = largest_expansion();
+      const double left = map_.simulated_time_left(clock_.t, program_, adapt_on_, [&](bool hot, double built, double dTdt) {
+        return SinterLaw::largest_time_scale(adapt_, hot, built, alpha_max, dTdt);
+      }, n == 18);
+      return left / update->dt;
+    }
     case 9: return clock_.t / map_.end_time();
     case 10: return time_scale();
     case 12: return program_.value(process_time());
@@ -360,6 +369,13 @@ double FixSinterTemperature::compute_vector(int n)
     default:   // the program's last step
       return static_cast<double>(SinterLaw::last_step_before(update->ntimestep, clock_.t, map_.end_time(), update->dt, true));
   }
+}
+
+double FixSinterTemperature::largest_expansion() const
+{
+  double alpha_max = 0.0;
+  for (size_t k = 1; k < alpha_.size(); ++k) alpha_max = std::max(alpha_max, alpha_[k]);
+  return alpha_max;
 }
 
 double FixSinterTemperature::largest_expansion_factor() const

@@ -95,6 +95,8 @@ public:
   double expansion_coefficient(int type) const { return alpha_[type]; }
   // largest radius factor r / r_ref that any type reaches over the program (>= 1; A15)
   double largest_expansion_factor() const;
+  // largest expansion coefficient of the types [1/K] (0 without expansion)
+  double largest_expansion() const;
   double reference_temperature() const { return Tref_; }
   // a fix sinter/press on this clock: its servo's error |p - p_target| / (gain P) after the last
   // step (and at setup); the adaptive scale falls while it exceeds servo_band (A70)

@@ -18,6 +18,7 @@
 #ifndef LIGGGHTS_SINTER_PIECEWISE_PROGRAM_H
 #define LIGGGHTS_SINTER_PIECEWISE_PROGRAM_H
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -236,6 +237,24 @@ public:
     double m = 0.0;
     for (size_t i = 0; i < pieces_.size(); ++i) if (pieces_[i].adaptive && pieces_[i].built > m) m = pieces_[i].built;
     return m;
+  }
+  // Simulated time the schedule needs from tau on when (adapting) every adaptive piece runs at
+  // largest(hot, built, dT/dt), the largest scale it may take (the ETA, A70); the others at theirs.
+  // hot_only: that of the hot pieces alone
+  template <class Largest>
+  double simulated_time_left(double tau, const PiecewiseLinearProgram &program, bool adapting, Largest largest,
+                             bool hot_only = false) const
+  {
+    double left = 0.0;
+    for (size_t i = 0; i < pieces_.size(); ++i) {
+      const Piece &p = pieces_[i];
+      if (tau >= p.tau1 || (hot_only && !p.hot)) continue;
+      const double from = std::max(tau, p.tau0);
+      const double t0 = p.t0 + (from - p.tau0) * p.scale, t1 = end_process_time(p);
+      const double s = adapting && p.adaptive ? largest(p.hot, p.built, program.slope(0.5 * (t0 + t1))) : p.scale;
+      left += (t1 - t0) / s;
+    }
+    return left;
   }
   // process time at which the piece of tau ends [s]
   double piece_end_process_time(double tau) const { return end_process_time(piece(tau)); }

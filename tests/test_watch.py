@@ -145,6 +145,25 @@ def test_state_eta_and_line():
                     "stage CPU left 0:01:30")
 
 
+def test_eta_from_the_cost_per_step():
+    """With in.cycle's stepleft: ETA = steps left x the wall time per step over the window,
+    whatever the progress column says."""
+    s = ThermoState()
+    s.feed("  Step v_stage v_rho_rel v_progress stepleft CPULeft")
+    assert s.feed("1000 2 0.75 0.1 9000 5")
+    assert s.values["stepleft"] == 9000 and s.values["step"] == 1000
+    r = ProgressRate(window=100)
+    r.add(0, 0.1, 1000, 9000)
+    assert r.eta() is None
+    r.add(20, 0.11, 1500, 8500)                 # 500 steps in 20 s: 0.04 s per step, 8500 left
+    assert r.eta() == pytest.approx(8500 * 0.04)
+    r.add(40, 0.50, 1500, 8500)                 # no step in 20 s: the cost is not measurable, no ETA
+    r = ProgressRate(window=100)
+    r.add(0, 0.1, 1000, 9000)
+    r.add(40, 0.50, 1000, 9000)
+    assert r.eta() is None
+
+
 def test_watch_with_pid_ends_when_the_process_ends(tmp_path):
     """With --pid the watch waits for the process (in.cycle still writes after the last stage)."""
     log = tmp_path / "log.lammps"

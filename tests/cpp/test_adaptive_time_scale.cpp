@@ -1,5 +1,6 @@
-// The adaptive time scale (A70, adaptive_time_scale.h) and the rescaling of a piece of the
-// time map (piecewise_program.h: ProcessClock::rescale), against hand calculations.
+// The adaptive time scale (A70, adaptive_time_scale.h), the rescaling of a piece of the time map
+// (piecewise_program.h: ProcessClock::rescale) and the rest of a schedule at its largest scales (the
+// ETA), against hand calculations.
 #include "adaptive_time_scale.h"
 #include "check.h"
 #include "piecewise_program.h"
@@ -147,9 +148,39 @@ void rescale_a_hot_piece()
 
 }  // namespace
 
+// the simulated time the rest needs at the largest scales: by hand, piece by piece
+void time_left_at_the_largest_scales()
+{
+  AdaptiveTimeScale a;
+  a.rate_target = 0.2;
+  a.ceiling = 20000.0;
+  a.ceiling_cold = 50000.0;
+  // the thermal strain rate 3 alpha |dT/dt| = 3e-5 * 1 K/s bounds the ramps at 0.2 / 3e-5 = 6667 < both ceilings
+  CHECK(check::close(largest_time_scale(a, true, 20.0, 1e-5, 1.0), 0.2 / 3e-5, 1e-14, 0.0));
+  CHECK(check::close(largest_time_scale(a, false, 20.0, 1e-5, -1.0), 0.2 / 3e-5, 1e-14, 0.0));
+  CHECK(largest_time_scale(a, true, 20.0, 1e-5, 0.0) == 20000.0 && largest_time_scale(a, false, 20.0, 0.0, 1.0) == 50000.0);
+  CHECK(largest_time_scale(a, true, 30000.0, 1e-5, 1.0) == 30000.0);      // never below the built scale
+  ProcessClock c;
+  const PiecewiseLinearProgram p = schedule();
+  c.build(p, 10.0, 100.0, 800.0, 20.0);
+  const auto largest = [&](bool hot, double built, double dTdt) { return largest_time_scale(a, hot, built, 1e-5, dTdt); };
+  // not adapting: the built pieces, 10 + 5 + 25 + 10 = 50 s from the start, 50 - 20 from tau 20
+  CHECK(check::close(c.simulated_time_left(0.0, p, false, largest), 50.0, 1e-14, 0.0));
+  CHECK(check::close(c.simulated_time_left(20.0, p, false, largest), 30.0, 1e-14, 0.0));
+  // adapting: hold 100 s at the cold ceiling (no slope), ramps 500 + 500 s at 6667, hot hold 200 s at 20000
+  const double all = 100.0 / 50000.0 + 1000.0 / (0.2 / 3e-5) + 200.0 / 20000.0;
+  CHECK(check::close(c.simulated_time_left(0.0, p, true, largest), all, 1e-13, 0.0));
+  // from tau 20 (process 700 s): 400 s of the hot ramp and the hold
+  CHECK(check::close(c.simulated_time_left(20.0, p, true, largest), 400.0 / (0.2 / 3e-5) + 200.0 / 20000.0, 1e-13, 0.0));
+  CHECK(c.simulated_time_left(c.end_time(), p, true, largest) == 0.0);
+  // the hot pieces alone: the ramp above T_on (500 s at 6667) and the hold
+  CHECK(check::close(c.simulated_time_left(0.0, p, true, largest, true), 500.0 / (0.2 / 3e-5) + 200.0 / 20000.0, 1e-13, 0.0));
+}
+
 int main()
 {
   controller();
   rescale_a_hot_piece();
+  time_left_at_the_largest_scales();
   return check::report("test_adaptive_time_scale");
 }

@@ -29,7 +29,7 @@ from .readers import (ReadError, frame_index, read_dump_last, read_dump_local, r
 LOG, PARTICLES, CONTACTS = "log.lammps", "particles.dump", "contacts.dump"
 
 __all__ = [
-    "LOG", "PARTICLES", "CONTACTS", "THERMO_NAMES", "THERMO_UNITS", "CYCLE_CONTACT_COLUMNS",
+    "LOG", "PARTICLES", "CONTACTS", "STEPS_LEFT", "THERMO_NAMES", "THERMO_UNITS", "CYCLE_CONTACT_COLUMNS",
     "STAGE_NAMES", "SINTERING_STAGES", "PARTICLE_COLUMNS",
     "run_file", "short_thermo_name", "friendly_thermo", "read_cycle_thermo", "thermo_series",
     "stage_end_steps", "wall_time", "check_particles", "contact_frames", "snapshot_steps",
@@ -45,6 +45,8 @@ THERMO_NAMES = {
     "v_eq_11": "eq_11", "v_eq_12": "eq_12", "v_eq_22": "eq_22",
     "v_ke_el": "ke_el", "v_progress": "progress", "CPULeft": "cpu_left",
 }
+#: in.cycle's estimate of the steps the rest of the cycle needs (v_stepleft; the ETA of watch)
+STEPS_LEFT = "stepleft"
 THERMO_UNITS = {
     "step": "1", "stage": "1", "time": "s", "time_min": "min", "T_C": "degC", "p_set": "Pa",
     "p_zz": "Pa", "rho_rel": "1", "rho_theo": "kg/m^3", "Lz": "m", "ke_el": "1", "progress": "1",

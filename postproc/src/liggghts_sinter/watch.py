@@ -3,8 +3,9 @@
 The line (:func:`status_line`) has the stage, T [°C], rho_rel, the fraction of the cycle done
 (thermo column ``progress``: program time / cycle time), the elapsed wall time, an ETA and the
 CPU time LAMMPS expects the current stage to need still (``cpuremain``, column ``cpu_left``).
-ETA = (1 - progress) / rate, the rate of progress over the last :data:`RATE_WINDOW_S` seconds
-of wall time: an estimate at the current speed (stages differ in cost per process time).
+ETA = the steps the rest of the cycle needs (column ``stepleft``, in.cycle's estimate from the
+schedule and the adaptive scale, A70) x the wall time per step over the last
+:data:`RATE_WINDOW_S` seconds; from a log without that column, (1 - progress) / the rate of progress.
 
 On a terminal the line is rewritten in place (``\\r``); otherwise (CI, a file) a plain line is
 printed every ``interval`` seconds. The watch ends when the run ends: with ``pid`` when that
@@ -22,7 +23,7 @@ from collections import deque
 from datetime import datetime
 from pathlib import Path
 
-from .cycle import STAGE_NAMES, short_thermo_name
+from .cycle import STAGE_NAMES, STEPS_LEFT, short_thermo_name
 
 __all__ = ["LogFollower", "ThermoState", "ProgressRate", "status_line", "watch", "RATE_WINDOW_S"]
 
@@ -123,25 +124,32 @@ class ThermoState:
 
 
 class ProgressRate:
-    """Rate of ``progress`` per wall second over the last ``window`` seconds, and the ETA from it."""
+    """The wall time per step (and per progress) over the last ``window`` seconds, and the ETA from it."""
 
     def __init__(self, window: float = RATE_WINDOW_S, min_span: float = RATE_MIN_SPAN_S):
         self.window, self.min_span = window, min_span
-        self._samples: deque[tuple[float, float]] = deque()
+        self._samples: deque[tuple[float, float, float | None]] = deque()
+        self._steps_left: float | None = None
 
-    def add(self, t: float, progress: float) -> None:
+    def add(self, t: float, progress: float, step: float | None = None, steps_left: float | None = None) -> None:
         if self._samples and self._samples[-1][0] == t:       # rows read in one look: keep the last
             self._samples.pop()
-        self._samples.append((t, progress))
+        self._samples.append((t, progress, step))
+        self._steps_left = steps_left
         while len(self._samples) > 2 and t - self._samples[1][0] >= self.window:
             self._samples.popleft()
 
     def eta(self) -> float | None:
-        """Seconds to progress 1 at the current rate; None until the rate is measurable."""
+        """Seconds to the cycle's end at the current cost per step (or rate of progress); None
+        until it is measurable."""
         if len(self._samples) < 2:
             return None
-        (t0, p0), (t1, p1) = self._samples[0], self._samples[-1]
-        if t1 - t0 < self.min_span or p1 <= p0:
+        (t0, p0, s0), (t1, p1, s1) = self._samples[0], self._samples[-1]
+        if t1 - t0 < self.min_span:
+            return None
+        if self._steps_left is not None and s0 is not None and s1 is not None:
+            return max(0.0, self._steps_left) * (t1 - t0) / (s1 - s0) if s1 > s0 else None
+        if p1 <= p0:
             return None
         return max(0.0, (1.0 - p1) * (t1 - t0) / (p1 - p0))
 
@@ -206,7 +214,7 @@ def watch(log, pid: int | None = None, interval: float | None = None, poll: floa
             now = clock()
             for line in follower.new_lines():
                 if state.feed(line) and "progress" in state.values:
-                    rate.add(now, state.values["progress"])
+                    rate.add(now, state.values["progress"], state.values.get("step"), state.values.get(STEPS_LEFT))
             ended = state.error is not None or gone or (pid is None and state.cycle_done)
             if state.rows == 0 and not ended:
                 if pid is None and now - t_start > wait_s and not follower.path.exists():
