@@ -67,8 +67,8 @@ def test_dataset_times_from_the_ramp(tmp_path):
     ("temperature_C,relative_density\n1000,0.6\n990,0.7\n", {"T_start_C": 980.0}, "m.csv, line 3: temperature_C does not increase"),
     (HEADER + "0,1000,0.6\n900,1090,0.7\n", {}, "m.csv, line 3: time_s 900 is outside the program"),
     (HEADER + "0,1000,0.6\n60,1050,0.7\n", {}, "m.csv, line 3: temperature_C 1050 at time_s 60 differs from the program"),
-    ("temperature_C,relative_density\n1000,0.6\n", {"rate_K_per_min": 0.0}, "rate_K_per_min = 0.0 must be in (0, 1e4] K/min"),
-    ("temperature_C,relative_density\n1000,0.6\n", {"colour": '"red"'}, "unknown key(s) colour"),
+    ("temperature_C,relative_density\n1000,0.6\n", {"rate_K_per_min": 0.0}, "rate_K_per_min = 0.0 is outside (0, 10000] K/min"),
+    ("temperature_C,relative_density\n1000,0.6\n", {"colour": '"red"'}, "unknown key 'colour'"),
 ])
 def test_bad_dataset_stops_with_one_error(tmp_path, capsys, csv, curve, words):
     write(tmp_path / "m.csv", csv)

@@ -162,7 +162,7 @@ def test_dilatometer_L0_must_be_positive(tmp_path, capsys):
     (tmp_path / "d.csv").write_text("time_s,temperature_C,dL_um\n0,1000,0\n60,1010,-1\n")
     code, out, err, _ = run(tmp_path, capsys, HEAD.format(kind="dilatometer") + '[[curve]]\nfile = "d.csv"\n'
                             'dilatometer = {L0_mm = 0.0}\n', *QUICK)
-    assert code == 2 and "L0_mm = 0.0 must be > 0" in err and len(err.strip().splitlines()) == 1
+    assert code == 2 and "dilatometer.L0_mm = 0.0 is outside (0, 1000] mm" in err and len(err.strip().splitlines()) == 1
 
 
 def test_one_curve_fit_only_says_nothing_was_held_out(tmp_path, capsys):

@@ -11,42 +11,40 @@ takes the keys a section leaves out from another table. The format: docs/materia
 """
 from __future__ import annotations
 
-import math
 import re
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-# sintering constants of a pair: key -> (LIGGGHTS property, fix ID, unit, meaning, check, allowed)
+from . import schema
+
+# sintering constants of a pair: key -> (LIGGGHTS property, fix ID, unit, meaning); their types and
+# ranges (those of the C++ headers) are the schema's (schema.ParticleType, schema.SINTER_SPECS)
 SINTER_KEYS = {
-    "Omega": ("sinterAtomicVolume", "s_Omega", "m^3", "mean atomic volume", lambda x: x > 0, "> 0"),
-    "D0": ("sinterDiffusionPrefactor", "s_D0", "m^2/s", "grain boundary diffusion prefactor D0gb",
-           lambda x: x > 0, "> 0"),
-    "dH": ("sinterActivationEnthalpy", "s_dH", "J/mol", "activation enthalpy of grain boundary diffusion",
-           lambda x: x >= 0, ">= 0"),
-    "delta": ("sinterBoundaryWidth", "s_delta", "m", "grain boundary width", lambda x: x > 0, "> 0"),
-    "gamma": ("sinterSurfaceEnergy", "s_gamma", "J/m^2", "surface energy", lambda x: x >= 0, ">= 0"),
-    "psi": ("sinterDihedralAngle", "s_psi", "deg", "dihedral angle", lambda x: 0 < x <= 180, "in (0, 180]"),
-    "Tact": ("sinterActivationTemperature", "s_Tact", "K", "activation temperature", lambda x: x > 0, "> 0"),
-    "drive": ("sinterDrivingForce", "s_drive", "-", "Eq. (11) driving force on/off", lambda x: x in (0, 1),
-              "0 or 1"),
+    "Omega": ("sinterAtomicVolume", "s_Omega", "m^3", "mean atomic volume"),
+    "D0": ("sinterDiffusionPrefactor", "s_D0", "m^2/s", "grain boundary diffusion prefactor D0gb"),
+    "dH": ("sinterActivationEnthalpy", "s_dH", "J/mol", "activation enthalpy of grain boundary diffusion"),
+    "delta": ("sinterBoundaryWidth", "s_delta", "m", "grain boundary width"),
+    "gamma": ("sinterSurfaceEnergy", "s_gamma", "J/m^2", "surface energy"),
+    "psi": ("sinterDihedralAngle", "s_psi", "deg", "dihedral angle"),
+    "Tact": ("sinterActivationTemperature", "s_Tact", "K", "activation temperature"),
+    "drive": ("sinterDrivingForce", "s_drive", "-", "Eq. (11) driving force on/off"),
 }
-# per-type constants: key -> (unit, meaning, check, allowed)
+# per-type constants: key -> (unit, meaning)
 TYPE_KEYS = {
-    "E": ("Pa", "Young's modulus", lambda x: 0 < x <= 1e13, "in (0, 1e13]"),
-    "nu": ("-", "Poisson's ratio", lambda x: 0 <= x < 0.5, "in [0, 0.5)"),
-    "density": ("kg/m^3", "theoretical density at room temperature", lambda x: 0 < x <= 1e5, "in (0, 1e5]"),
-    "expansion": ("1/K", "linear thermal expansion coefficient", lambda x: 0 <= x <= 1e-3, "in [0, 1e-3]"),
+    "E": ("Pa", "Young's modulus"),
+    "nu": ("-", "Poisson's ratio"),
+    "density": ("kg/m^3", "theoretical density at room temperature"),
+    "expansion": ("1/K", "linear thermal expansion coefficient"),
 }
 PARTICLE_KEYS = ("E", "nu", "density", "expansion", *SINTER_KEYS)
 WALL_KEYS = ("E", "nu", "density")
-# contact constants: key -> (unit, meaning, check, allowed)
+# contact constants: key -> (unit, meaning)
 CONTACT_KEYS = {
-    "restitution": ("-", "coefficient of restitution (A4)", lambda x: 0 < x <= 1, "in (0, 1]"),
-    "friction": ("-", "particle-particle friction coefficient (A5)", lambda x: x >= 0, ">= 0"),
-    "wall_friction": ("-", "particle-wall friction coefficient (A5)", lambda x: x >= 0, ">= 0"),
+    "restitution": ("-", "coefficient of restitution (A4)"),
+    "friction": ("-", "particle-particle friction coefficient (A5)"),
+    "wall_friction": ("-", "particle-wall friction coefficient (A5)"),
 }
-NECK_FLOOR = ("-", "smallest neck a/r_min (A1)", lambda x: 0 < x <= 1, "in (0, 1]")
 MIXING_RULES = ("arithmetic", "none")
 PAIR_CONTACT_KEYS = ("restitution", "friction")
 NAME_PATTERN = re.compile(r"[A-Za-z][A-Za-z0-9_]*$")    # a LIGGGHTS variable-name suffix
@@ -134,28 +132,10 @@ def _mix(key: str, x: float, y: float) -> float:
 
 # --- loading and validation ------------------------------------------------------------------
 
-def _number(path, section: str, key: str, value, check=None, allowed: str = "", unit: str = "") -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ValueError(f"{path}: [{section}] {key} = {value!r}: not a number")
-    x = float(value)
-    if not math.isfinite(x) or (check is not None and not check(x)):
-        raise ValueError(f"{path}: [{section}] {key} = {value!r}: must be {allowed}" + (f" [{unit}]" if unit != "-" and unit else ""))
-    return x
-
-
 def _table(path, section: str, table) -> dict:
     if not isinstance(table, dict):
         raise ValueError(f"{path}: [{section}] must be a table of keys")
     return table
-
-
-def _keys(path, section: str, table, allowed, required=()) -> None:
-    for k in _table(path, section, table):
-        if k not in allowed:
-            raise ValueError(f"{path}: [{section}] unknown key {k!r} (known: {', '.join(allowed)})")
-    for k in required:
-        if k not in table:
-            raise ValueError(f"{path}: [{section}] missing key {k!r} ({_meaning(k)})")
 
 
 def _meaning(key: str) -> str:
@@ -165,18 +145,12 @@ def _meaning(key: str) -> str:
     if key in SINTER_KEYS:
         return f"{SINTER_KEYS[key][3]}, {SINTER_KEYS[key][2]}"
     return {"id": "atom type number 1..N", "mixing": f"one of {', '.join(MIXING_RULES)}",
-            "neck_floor": NECK_FLOOR[1]}.get(key, key)
+            "neck_floor": "smallest neck a/r_min (A1)"}.get(key, key)
 
 
-def _check(path, section: str, key: str, value) -> float:
-    if key in SINTER_KEYS:
-        _, _, unit, _, check, allowed = SINTER_KEYS[key]
-    elif key in TYPE_KEYS:
-        unit, _, check, allowed = TYPE_KEYS[key]
-    else:
-        unit, _, check, allowed = CONTACT_KEYS[key]
-    x = _number(path, section, key, value, check, allowed, unit)
-    return int(x) if key == "drive" else x
+def _validate(path, section: str, model, table) -> dict:
+    meanings = {k: _meaning(k) for k in model.model_fields}
+    return schema.validate(path, f"[{section}]", model, table, meanings)
 
 
 def _read(path: Path) -> dict:
@@ -230,15 +204,9 @@ def load(path, _seen: tuple = ()) -> MaterialTable:
         if section not in data:
             raise ValueError(f"{path}: missing section [{section}]")
 
-    sint = data["sintering"]
-    _keys(path, "sintering", sint, ("mixing", "neck_floor"), ("mixing", "neck_floor"))
-    if sint["mixing"] not in MIXING_RULES:
-        raise ValueError(f"{path}: [sintering] mixing = {sint['mixing']!r}: must be one of {', '.join(MIXING_RULES)}")
-    unit, _, check, allowed = NECK_FLOOR
-    neck_floor = _number(path, "sintering", "neck_floor", sint["neck_floor"], check, allowed, unit)
-
-    _keys(path, "contact", data["contact"], tuple(CONTACT_KEYS), tuple(CONTACT_KEYS))
-    contact = {k: _check(path, "contact", k, v) for k, v in data["contact"].items()}
+    sint = _validate(path, "sintering", schema.MaterialSintering, data["sintering"])
+    neck_floor = sint["neck_floor"]
+    contact = _validate(path, "contact", schema.MaterialContact, data["contact"])
 
     types = []
     if not _table(path, "types", data["types"]):
@@ -248,16 +216,12 @@ def load(path, _seen: tuple = ()) -> MaterialTable:
         if not NAME_PATTERN.match(name):
             raise ValueError(f"{path}: [{section}] type name must be letters, digits, underscores, "
                              "starting with a letter (it names LIGGGHTS variables)")
-        _keys(path, section, entry, ("id", "kind", *PARTICLE_KEYS))
-        kind = entry.get("kind", "particle")
+        kind = _table(path, section, entry).get("kind", "particle")
         if kind not in ("particle", "wall"):
             raise ValueError(f"{path}: [{section}] kind = {kind!r}: must be 'particle' or 'wall'")
-        keys = WALL_KEYS if kind == "wall" else PARTICLE_KEYS
-        _keys(path, section, entry, ("id", "kind", *keys), ("id", *keys))
-        tid = entry["id"]
-        if isinstance(tid, bool) or not isinstance(tid, int):
-            raise ValueError(f"{path}: [{section}] id = {tid!r}: not an integer")
-        values = {k: _check(path, section, k, entry[k]) for k in keys}
+        values = _validate(path, section, schema.WallType if kind == "wall" else schema.ParticleType, entry)
+        tid = values.pop("id")
+        values.pop("kind", None)
         types.append(AtomType(tid, name, kind, values))
     types.sort(key=lambda t: t.id)
     ids = [t.id for t in types]
@@ -284,9 +248,8 @@ def load(path, _seen: tuple = ()) -> MaterialTable:
         if ta.is_wall or tb.is_wall:
             raise ValueError(f"{path}: [{section}] pairs with a wall type have no entry: they never sinter (A7) "
                              "and take friction from [contact] wall_friction")
-        _keys(path, section, entry, (*SINTER_KEYS, *PAIR_CONTACT_KEYS))
         key = (min(ta.id, tb.id), max(ta.id, tb.id))
-        values = {k: _check(path, section, k, v) for k, v in entry.items()}
+        values = _validate(path, section, schema.PairEntry, entry)
         if key in pairs:
             other = pairs[key]
             diff = [k for k in set(values) | set(other[1]) if values.get(k) != other[1].get(k)]
@@ -335,7 +298,7 @@ def include_text(table: MaterialTable, source: str | None = None) -> str:
            "# Pairs with a wall never sinter (A7); their sintering entries repeat the like pair of type "
            f"{first} (A23).\n\n",
            "# --- elastic, damping, friction (Eq. 1-3)\n"]
-    for key, (unit, meaning, _, _) in (("E", TYPE_KEYS["E"]), ("nu", TYPE_KEYS["nu"])):
+    for key, (unit, meaning) in (("E", TYPE_KEYS["E"]), ("nu", TYPE_KEYS["nu"])):
         for t in types:
             out.append(f"variable {key}_{t.name} index {_fmt(t.values[key])}    # {meaning} [{unit}]\n")
     out.append(f"variable e_rest index {_fmt(table.contact['restitution'])}    # coefficient of restitution (A4)\n")
@@ -360,7 +323,7 @@ def include_text(table: MaterialTable, source: str | None = None) -> str:
 
     out.append("\n# --- sintering constants per pair of particle types I <= J (KEY_IJ)\n")
     particles = table.particle_types
-    for key, (prop, fix_id, unit, meaning, _, _) in SINTER_KEYS.items():
+    for key, (prop, fix_id, unit, meaning) in SINTER_KEYS.items():
         for a_i, a in enumerate(particles):
             for b in particles[a_i:]:
                 how = ("like pair" if a.id == b.id else
@@ -375,7 +338,7 @@ def include_text(table: MaterialTable, source: str | None = None) -> str:
         i, j = sorted((a.id, b.id))
         return f"${{{key}_{i}{j}}}"
 
-    for key, (prop, fix_id, _, _, _, _) in SINTER_KEYS.items():
+    for key, (prop, fix_id, _, _) in SINTER_KEYS.items():
         out.append(_matrix_lines(fix_id, prop, n, [[var(key, a, b) for b in types] for a in types]))
     out.append(_matrix_lines("s_floor", "sinterNeckFloor", n, [["${neck_floor}"] * n for _ in types]))
 

@@ -10,12 +10,14 @@ meaning are also :data:`DATASET_KEYS` and :data:`CURVE_KEYS`); the choices: A75.
 from __future__ import annotations
 
 import tomllib
+from typing import get_args
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+from .. import schema
 from ..readers.dilatometer import read_dilatometer
 from ..readers.measured import read_measured_curve
 
@@ -24,7 +26,7 @@ __all__ = ["Curve", "Dataset", "load_dataset", "DATASET_KEYS", "CURVE_KEYS", "DI
 
 DEFAULT_NOISE = 0.005          # 1-sigma of a point when nothing else says (digitised, A59)
 MAX_POINTS = 400               # points of a curve fitted at most (evenly in time, A75)
-DATA_KINDS = ("digitised", "dilatometer", "model")
+DATA_KINDS = get_args(schema.DatasetTable.model_fields["kind"].annotation)   # the schema's choices
 # key -> (required, meaning)
 DATASET_KEYS = {
     "name": (True, "what the dataset is"), "source": (True, "citation of the measurements"),
@@ -141,33 +143,8 @@ def _same_rate(key, rate: float) -> bool:
         return False
 
 
-def _number(path, where: str, key: str, value, check=lambda x: True, allowed: str = "") -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ValueError(f"{path}: {where} {key} = {value!r} is not a number")
-    if not np.isfinite(value) or not check(float(value)):
-        raise ValueError(f"{path}: {where} {key} = {value!r} must be {allowed or 'a finite number'}")
-    return float(value)
-
-
-def _numbers(path, where: str, key: str, value, check, allowed: str) -> tuple:
-    if not isinstance(value, list):
-        raise ValueError(f"{path}: {where} {key} = {value!r} must be a list, e.g. {key} = [{value!r}]")
-    return tuple(_number(path, where, key, x, check, allowed) for x in value)
-
-
-def _text(path, where: str, key: str, value) -> str:
-    if not isinstance(value, str):
-        raise ValueError(f"{path}: {where} {key} = {value!r} must be a text in quotes")
-    return value
-
-
-def _check_keys(path, where: str, table: dict, keys: dict) -> None:
-    unknown = [k for k in table if k not in keys]
-    if unknown:
-        raise ValueError(f"{path}: {where} has unknown key(s) {', '.join(unknown)}; allowed: {', '.join(keys)}")
-    missing = [k for k, (req, _) in keys.items() if req and k not in table]
-    if missing:
-        raise ValueError(f"{path}: {where} is missing " + ", ".join(f"{k} ({keys[k][1]})" for k in missing))
+def _meanings(keys: dict) -> dict:
+    return {k: meaning for k, (_, meaning) in keys.items()}
 
 
 def load_dataset(path) -> Dataset:
@@ -186,34 +163,26 @@ def load_dataset(path) -> Dataset:
     if extra or "dataset" not in doc or "curve" not in doc:
         raise ValueError(f"{path}: needs a [dataset] table and [[curve]] entries"
                          + (f"; unknown section(s) {', '.join(extra)}" if extra else ""))
-    d = doc["dataset"]
-    if not isinstance(d, dict):
+    if not isinstance(doc["dataset"], dict):
         raise ValueError(f"{path}: dataset must be a table [dataset]")
-    _check_keys(path, "[dataset]", d, DATASET_KEYS)
+    d = schema.validate(path, "[dataset]", schema.DatasetTable, doc["dataset"], _meanings(DATASET_KEYS))
     here = path.parent
-    where = "[dataset]"
-    material = (here / _text(path, where, "material", d["material"])).resolve()
-    if not material.is_file():
-        raise ValueError(f"{path}: [dataset] material {d['material']!r} not found ({material})")
-    types = tuple(int(x) for x in _numbers(path, where, "types", d["types"], lambda x: x == int(x) and x >= 1,
-                                           "an integer >= 1"))
-    diam = _numbers(path, where, "diameters_um", d["diameters_um"], lambda x: 1e-3 <= x <= 1e4, "in [0.001, 1e4] um")
-    fracs = _numbers(path, where, "volume_fractions", d.get("volume_fractions", [1.0] if len(types) == 1 else []),
-                     lambda x: 0 < x <= 1, "in (0, 1]")
+    material = (here / d["material"]).resolve()
+    if material.is_dir() or not material.is_file():
+        raise ValueError(f"{path}: [dataset] material {d['material']!r} "
+                         + ("is a folder" if material.is_dir() else "not found") + f" ({material}): give the material table")
+    types = tuple(d["types"])
+    diam = tuple(d["diameters_um"])
+    fracs = tuple(d.get("volume_fractions", [1.0] if len(types) == 1 else []))
     if not types or len(diam) != len(types) or len(fracs) != len(types):
         raise ValueError(f"{path}: [dataset] types, diameters_um and volume_fractions need one value per type "
                          f"(got {len(types)}, {len(diam)}, {len(fracs)})")
     if abs(sum(fracs) - 1) > 1e-6:
         raise ValueError(f"{path}: [dataset] volume_fractions must add up to 1 (got {sum(fracs):g})")
-    green_ok, green_allowed = (lambda x: 0.3 <= x < 0.95), "in [0.3, 0.95) (a relative density, not percent)"
-    green = (_number(path, where, "green_density", d["green_density"], green_ok, green_allowed)
-             if "green_density" in d else None)
-    noise = (_number(path, where, "noise", d["noise"], lambda x: 0 < x <= 0.1, "in (0, 0.1] (relative density)")
-             if "noise" in d else None)
-    kind = _text(path, where, "kind", d["kind"])
-    if kind not in DATA_KINDS:
-        raise ValueError(f"{path}: [dataset] kind = {kind!r} must be one of {', '.join(DATA_KINDS)}")
-    data_dir = (here / _text(path, where, "data_dir", d.get("data_dir", "."))).resolve()
+    green, noise, kind = d.get("green_density"), d.get("noise"), d["kind"]
+    data_dir = (here / d.get("data_dir", ".")).resolve()
+    if not data_dir.is_dir():
+        raise ValueError(f"{path}: [dataset] data_dir {d.get('data_dir')!r} is not a folder ({data_dir})")
     if not isinstance(doc["curve"], list) or not doc["curve"]:
         raise ValueError(f"{path}: needs at least one [[curve]]")
     curves = []
@@ -221,9 +190,8 @@ def load_dataset(path) -> Dataset:
         where = f"[[curve]] {i}"
         if not isinstance(c, dict):
             raise ValueError(f"{path}: {where} must be a table")
-        _check_keys(path, where, c, CURVE_KEYS)
-        g = _number(path, where, "green_density", c["green_density"], green_ok, green_allowed) \
-            if "green_density" in c else green
+        c = schema.validate(path, where, schema.CurveTable, c, _meanings(CURVE_KEYS))
+        g = c.get("green_density", green)
         if g is None:
             raise ValueError(f"{path}: {where} needs a green_density (or [dataset] green_density for every curve)")
         curves.append(_curve(path, where, c, data_dir, g))
@@ -231,31 +199,25 @@ def load_dataset(path) -> Dataset:
     if len(set(labels)) != len(labels):
         raise ValueError(f"{path}: curve labels must differ (got {', '.join(labels)})")
     unc = d.get("uncertainty", {})
-    if not isinstance(unc, dict):
-        raise ValueError(f"{path}: [dataset] uncertainty must be a table, e.g. uncertainty = {{green_density = 0.01}}")
-    unc = {str(k): _number(path, "[dataset] uncertainty", k, v, lambda x: x > 0, "> 0") for k, v in unc.items()}
     return Dataset(path, str(d["name"]), str(d["source"]), material, types, diam, fracs,
                    green if green is not None else curves[0].green_density, noise, kind, curves, unc)
 
 
 def _curve(path: Path, where: str, c: dict, data_dir: Path, green: float) -> Curve:
     from ..readers.common import ReadError
-    file = _text(path, where, "file", c["file"])
+    file = c["file"]
     csv = data_dir / file
     if csv.is_dir():
         raise ValueError(f"{path}: {where} file {file!r} is a folder ({csv.resolve()}), not a CSV")
     if not csv.is_file():
         raise ValueError(f"{path}: {where} file {file!r} not found ({csv.resolve()})")
-    label = str(c.get("label", Path(file).stem))
+    label = c.get("label", Path(file).stem)
     notes, noise = [], None
     if "dilatometer" in c:
         dil = c["dilatometer"]
-        if not isinstance(dil, dict):
-            raise ValueError(f"{path}: {where} dilatometer must be a table, e.g. dilatometer = {{L0_mm = 12.0}}")
-        _check_keys(path, f"{where} dilatometer", dil, DILATOMETER_KEYS)
         base = dil.get("baseline")
         if base is not None:
-            base = data_dir / _text(path, where, "dilatometer baseline", base)
+            base = data_dir / base
             if not base.is_file():
                 raise ValueError(f"{path}: {where} dilatometer baseline {dil['baseline']!r} not found ({base.resolve()})")
         try:
@@ -278,8 +240,7 @@ def _curve(path: Path, where: str, c: dict, data_dir: Path, green: float) -> Cur
         notes.append(f"program: the measured record, followed within {schedule.record_tolerance_K:.2g} K "
                      f"({schedule.temperature_points[0].size} breakpoints from {len(data)} rows)")
     data = _on_schedule(data, csv, path, label, schedule, kind, "pressure_MPa" in _columns(csv))
-    n_max = int(_number(path, where, "max_points", c.get("max_points", MAX_POINTS), lambda x: x == int(x) and x >= 3,
-                        "an integer >= 3"))
+    n_max = c.get("max_points", MAX_POINTS)
     if len(data) > n_max:
         t = data.time_s.to_numpy()
         keep = np.unique(np.searchsorted(t, np.linspace(t[0], t[-1], n_max)).clip(0, len(t) - 1))
@@ -299,7 +260,7 @@ def _program(path: Path, where: str, c: dict, data: pd.DataFrame):
     """(Schedule, kind, first ramp rate) of a curve's program keys."""
     from .schedule import Schedule
     has = lambda *keys: [k for k in keys if k in c]   # noqa: E731
-    p0 = _number(path, where, "pressure_MPa", c.get("pressure_MPa", 0.0), lambda x: 0 <= x <= 1e4, "in [0, 1e4] MPa")
+    p0 = c.get("pressure_MPa", 0.0)
     try:
         if "program" in c:
             if c["program"] != "measured":
@@ -314,7 +275,7 @@ def _program(path: Path, where: str, c: dict, data: pd.DataFrame):
                 return _measured(path, where, c, data)
             raise ValueError("needs a program: T_start_C with T_end_C and rate_K_per_min (a ramp), T_start_C with "
                              "hold_min (isothermal), T_start_C with segments, or program = \"measured\" (a CSV with time_s)")
-        T0 = _number(path, where, "T_start_C", c["T_start_C"], lambda x: -273.15 < x <= 4700, "in (-273.15, 4700] degC")
+        T0 = c["T_start_C"]
         if "program_tolerance_K" in c:
             raise ValueError("program_tolerance_K belongs to program = \"measured\"")
         if "segments" in c:
@@ -324,7 +285,7 @@ def _program(path: Path, where: str, c: dict, data: pd.DataFrame):
             s = Schedule.from_segments(T0, c["segments"], p0)
             ramps = [seg for seg in c["segments"] if isinstance(seg, dict) and "rate_K_per_min" in seg]
             return s, "segments", (float(ramps[0]["rate_K_per_min"]) if ramps else None)
-        hold = _number(path, where, "hold_min", c.get("hold_min", 0.0), lambda x: x >= 0, ">= 0")
+        hold = c.get("hold_min", 0.0)
         if "T_end_C" not in c and "rate_K_per_min" not in c or c.get("T_end_C") == T0:
             if "rate_K_per_min" in c:
                 raise ValueError(f"rate_K_per_min without a ramp: T_end_C is missing or equals T_start_C ({T0:g})")
@@ -334,8 +295,7 @@ def _program(path: Path, where: str, c: dict, data: pd.DataFrame):
         missing = [k for k in ("T_end_C", "rate_K_per_min") if k not in c]
         if missing:
             raise ValueError(f"a ramp needs T_end_C and rate_K_per_min (missing {', '.join(missing)})")
-        T1 = _number(path, where, "T_end_C", c["T_end_C"], lambda x: -273.15 < x <= 4700, "in (-273.15, 4700] degC")
-        rate = _number(path, where, "rate_K_per_min", c["rate_K_per_min"], lambda x: 0 < x <= 1e4, "in (0, 1e4] K/min")
+        T1, rate = c["T_end_C"], c["rate_K_per_min"]
         return Schedule.constant_rate(T0, T1, rate, hold_min=hold, pressure_MPa=p0), "ramp", rate
     except ValueError as exc:
         msg = str(exc)
@@ -346,8 +306,7 @@ def _measured(path: Path, where: str, c: dict, data: pd.DataFrame):
     from .schedule import Schedule
     if data.time_s.isna().any():
         raise ValueError("program = \"measured\" needs a time_s column in the CSV")
-    tol = (_number(path, where, "program_tolerance_K", c["program_tolerance_K"], lambda x: 0 < x <= 100, "in (0, 100] K")
-           if "program_tolerance_K" in c else None)
+    tol = c.get("program_tolerance_K")
     p = data.pressure_MPa.to_numpy() if data.pressure_MPa.any() else None
     s = Schedule.from_record(data.time_s.to_numpy(), data.temperature_C.to_numpy(), p, tolerance_K=tol)
     T = data.temperature_C.to_numpy()
