@@ -84,7 +84,7 @@ SIZES = "id,type,diameter_um\n" + "".join(f"{i},{1 + i % 2},{2.0 + 0.1 * i}\n" f
 
 @pytest.mark.parametrize("text,words", [
     (SIZES[:-3], ["line 21", "cut off"]),                              # cut inside the last row
-    (SIZES.replace("5,2,2.5\n", "5,2\n"), ["line 6", "a diameter_um > 0"]),  # a short row
+    (SIZES.replace("5,2,2.5\n", "5,2\n"), ["line 6", "2 fields, the header has 3"]),  # a short row
     ("ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n1\n", ["missing column(s) type, diameter_um"]),  # a dump
 ], ids=["cut-off", "short-row", "a-dump"])
 def test_bad_sizes_csv(tmp_path, capsys, text, words):

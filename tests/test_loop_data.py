@@ -31,7 +31,7 @@ def write(path, text):
     (HEADER + "0,1000,0.6\n60,1010,0\n", 3, "outside (0, 1]"),
     (HEADER + "0,1000,0.6\n60,1010,0.61\n60,1020,0.62\n", 4, "does not increase"),
     (HEADER + "0,1000,0.6\n60,,0.61\n", 3, "temperature_C is not a number"),
-    ("temperature_C,relative_density,pressure_MPa\n1000,0.6,-1\n", 2, "negative"),
+    ("temperature_C,relative_density,pressure_MPa\n1000,0.6,-1\n", 2, "pressure_MPa -1 is outside [0, 10000] MPa"),
     ("temperature_C,relative_density\n", 2, "no rows"),
 ])
 def test_bad_measured_csv_names_file_and_line(tmp_path, text, line, words):

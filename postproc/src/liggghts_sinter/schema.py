@@ -261,21 +261,21 @@ MEASURED = {"temperature_C": TEMPERATURE_C, "relative_density": RELATIVE_DENSITY
 SIZES = {"type": Num(1, 9, integer=True), "diameter_um": DIAMETER_UM}
 
 
-def column_values(path, column: str, texts, spec: Num, first_line: int = 2) -> np.ndarray:
-    """The values of one CSV column (texts, one per row from ``first_line``) as floats; ValueError
+def column_values(path, column: str, texts, spec: Num) -> np.ndarray:
+    """The values of one CSV column (a Series of texts indexed by line) as floats; ValueError
     (a :class:`~liggghts_sinter.readers.common.ReadError`) naming the file, the line, the column,
     the value and what was expected."""
     from .readers.common import ReadError
     out = np.empty(len(texts))
-    for i, text in enumerate(texts):
+    for i, (line, text) in enumerate(texts.items()):
         t = str(text).strip()
         try:
             x = float(t)
         except ValueError:
-            hint = " (a decimal comma? use a point)" if "," in t or t.replace(",", "", 1).replace(".", "", 1).isdigit() else ""
-            raise ReadError(path, i + first_line, f"{column} {t!r} is not a number{hint}: must be {spec.expected}") from None
+            hint = " (a decimal comma? write a point)" if "," in t else ""
+            raise ReadError(path, line, f"{column} is not a number: {t!r}{hint} (expected {spec.expected})") from None
         if not spec.ok(x):
-            raise ReadError(path, i + first_line, f"{column} {t} {spec.problem(x)}")
+            raise ReadError(path, line, f"{column} {t} {spec.problem(x)}")
         out[i] = x
     return out
 

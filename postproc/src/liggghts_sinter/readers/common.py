@@ -12,7 +12,7 @@ from collections.abc import Iterable
 
 import pandas as pd
 
-__all__ = ["UNITS", "ReadError", "TruncatedWarning", "require_columns", "steps_text"]
+__all__ = ["UNITS", "ReadError", "TruncatedWarning", "require_columns", "steps_text", "read_csv_text"]
 
 #: SI units of common column names (thermo keywords and dump attributes).
 UNITS: dict[str, str] = {
@@ -73,3 +73,41 @@ def steps_text(steps) -> str:
     if len(steps) > 8:
         return ", ".join(map(str, steps[:4])) + ", ..., " + ", ".join(map(str, steps[-3:]))
     return ", ".join(map(str, steps)) or "none"
+
+
+def read_csv_text(path, what: str, required) -> pd.DataFrame:
+    """A CSV the user wrote, every cell as text (a UTF-8 byte-order mark dropped, cells stripped,
+    blank lines skipped, the frame's index the 1-based line of each row); ReadError naming the
+    file (and line) for a folder, an empty, binary or unreadable file, a delimiter other than the
+    comma, a row with another number of fields than the header, and ``required`` columns missing."""
+    import csv
+    if os.path.isdir(path):
+        raise ReadError(path, None, f"is a folder, not a {what}")
+    try:
+        with open(path, encoding="utf-8-sig", newline="") as f:
+            text = f.read()
+    except FileNotFoundError:
+        raise ReadError(path, None, f"no such {what}") from None
+    except UnicodeDecodeError:
+        raise ReadError(path, None, f"not a text file (binary or not UTF-8): give a {what}") from None
+    except OSError as exc:
+        raise ReadError(path, None, f"cannot read {what}: {exc.strerror or exc}") from None
+    if "\x00" in text:
+        raise ReadError(path, None, f"not a text file (binary): give a {what}")
+    rows = [(n, [c.strip() for c in r]) for n, r in enumerate(csv.reader(text.splitlines()), 1) if any(c.strip() for c in r)]
+    if not rows:
+        raise ReadError(path, 1, f"{what} is empty (no header)")
+    (_, header), body = rows[0], rows[1:]
+    missing = [c for c in required if c not in header]
+    if missing and len(header) == 1:
+        sep = next((s for s in (";", "\t", "|") if s in header[0]), None)
+        if sep is not None:
+            raise ReadError(path, 1, f"the header {header[0]!r} is split by {sep!r}: separate the columns "
+                                     f"by commas (decimal points, not commas), e.g. {','.join(required)}")
+    if missing:
+        raise ReadError(path, 1, f"missing column(s) {', '.join(missing)}; available: {', '.join(header)}")
+    for n, r in body:
+        if len(r) != len(header):
+            raise ReadError(path, n, f"{len(r)} fields, the header has {len(header)}"
+                                     + (" (a decimal comma? write 0.6, not 0,6)" if len(r) > len(header) else ""))
+    return pd.DataFrame([r for _, r in body], columns=header, index=[n for n, _ in body], dtype=str)
