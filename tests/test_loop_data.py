@@ -191,13 +191,13 @@ def test_loop_without_a_liggghts_binary_stops_before_the_search(tmp_path, capsys
     assert not (tmp_path / "o" / "report.md").exists()
 
 
-@pytest.mark.parametrize("args, words", [(["--dem-confirm", "-0.1"], "--dem-confirm must be >= 0"),
-                                         (["--dem-jobs", "0"], "--dem-jobs must be >= 1"),
-                                         (["--dem-iterations", "0"], "--dem-iterations must be >= 1"),
-                                         (["--dem-refit", "-1"], "--dem-refit must be >= 0"),
-                                         (["--dem-seeds", "0"], "--dem-seeds must be >= 1"),
-                                         (["--dem-adapt", "-0.4"], "--dem-adapt must be >= 0"),
-                                         (["--dem-time-scale", "0"], "--dem-time-scale must be > 0")])
+@pytest.mark.parametrize("args, words", [(["--dem-confirm", "-0.1"], "argument --dem-confirm: -0.1 is outside"),
+                                         (["--dem-jobs", "0"], "argument --dem-jobs: 0 is outside"),
+                                         (["--dem-iterations", "0"], "argument --dem-iterations: 0 is outside"),
+                                         (["--dem-refit", "-1"], "argument --dem-refit: -1 is outside"),
+                                         (["--dem-seeds", "0"], "argument --dem-seeds: 0 is outside"),
+                                         (["--dem-adapt", "-0.4"], "argument --dem-adapt: -0.4 is outside"),
+                                         (["--dem-time-scale", "0"], "argument --dem-time-scale: 0 is outside")])
 def test_loop_dem_options_out_of_range(tmp_path, capsys, args, words):
     assert cli(["loop", str(ALUMINA_DS), "--out", str(tmp_path / "o")] + args) == 2
     err = capsys.readouterr().err.strip().splitlines()

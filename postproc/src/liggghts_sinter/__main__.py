@@ -6,8 +6,12 @@ Each subcommand registers itself in :data:`SUBCOMMANDS` as ``name: (add_argument
 from __future__ import annotations
 
 import argparse
+import math
+import os
 import sys
 from pathlib import Path
+
+from .bounds import MAX_PRESSURE_PA
 
 
 def _fail(exc) -> int:
@@ -15,33 +19,161 @@ def _fail(exc) -> int:
     return 2
 
 
-def _floats(text: str) -> list[float]:
-    try:
-        return [float(x) for x in text.split(",") if x.strip()]
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from None
+# --- values checked at parse time: a number's range, a path's kind, before any work ---------------
+
+class _Range:
+    """An argparse type: a number (an integer with ``integer``) in [lo, hi] (``lo_open``: lo
+    excluded); the message says the value and the range."""
+
+    def __init__(self, lo=None, hi=None, *, lo_open=False, integer=False, unit=""):
+        self.lo, self.hi, self.lo_open, self.integer, self.unit = lo, hi, lo_open, integer, unit
+        self.__name__ = "integer" if integer else "number"     # argparse names the type in its messages
+
+    @property
+    def expected(self) -> str:
+        kind = "an integer" if self.integer else "a number"
+        unit = f" {self.unit}" if self.unit else ""
+        if self.lo is not None and self.hi is not None:
+            return f"{kind} in {'(' if self.lo_open else '['}{self.lo:g}, {self.hi:g}]{unit}"
+        if self.lo is not None:
+            return f"{kind} {'>' if self.lo_open else '>='} {self.lo:g}{unit}"
+        return f"{kind}{unit}"
+
+    def __call__(self, text: str):
+        try:
+            x = int(text) if self.integer else float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not {self.expected}") from None
+        bad_lo = self.lo is not None and (x <= self.lo if self.lo_open else x < self.lo)
+        if not math.isfinite(x) or bad_lo or self.hi is not None and x > self.hi:
+            raise argparse.ArgumentTypeError(f"{text} is outside the allowed values: must be {self.expected}")
+        return x
 
 
-def _ints(text: str) -> list[int]:
-    try:
-        return [int(x) for x in text.split(",") if x.strip()]
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected comma-separated integers, got {text!r}") from None
+def _list(item: _Range):
+    """An argparse type: comma-separated values, each of ``item``."""
+    def parse(text: str) -> list:
+        values = [item(x.strip()) for x in text.split(",") if x.strip()]
+        if not values:
+            raise argparse.ArgumentTypeError(f"expected comma-separated values ({item.expected}), got {text!r}")
+        return values
+    parse.__name__ = "list"
+    return parse
+
+
+_floats = _list(_Range())
+_ints = _list(_Range(integer=True))
+_COUNT = _Range(1, integer=True)            # counts >= 1
+_STEP = _Range(0, integer=True)             # dump steps
+
+
+def _named(text: str, path: Path) -> str:
+    """The path as typed, and where it resolves when that differs."""
+    return text if text == str(path) else f"{text} ({path})"
+
+
+def _path_text(text: str, what: str) -> Path:
+    if not text.strip() or "\x00" in text:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a path of {what}")
+    return Path(text).expanduser().resolve()
+
+
+def _in_file(what: str):
+    """An argparse type: an existing file (not a folder), as an absolute path."""
+    def parse(text: str) -> str:
+        path = _path_text(text, what)
+        if path.is_dir():
+            raise argparse.ArgumentTypeError(f"{_named(text, path)} is a folder: give the {what}")
+        if not path.is_file():
+            raise argparse.ArgumentTypeError(f"{_named(text, path)}: no such file; expected the {what}")
+        if not os.access(path, os.R_OK):
+            raise argparse.ArgumentTypeError(f"{_named(text, path)}: cannot be read")
+        return str(path)
+    parse.__name__ = "file"
+    return parse
+
+
+def _in_dir(what: str):
+    """An argparse type: an existing folder, as an absolute path."""
+    def parse(text: str) -> str:
+        path = _path_text(text, what)
+        if path.is_file():
+            raise argparse.ArgumentTypeError(f"{_named(text, path)} is a file: give the {what} (a folder)")
+        if not path.is_dir():
+            raise argparse.ArgumentTypeError(f"{_named(text, path)}: no such folder; expected the {what}")
+        return str(path)
+    parse.__name__ = "folder"
+    return parse
+
+
+def _writable_parent(text: str, path: Path) -> None:
+    """The nearest existing ancestor of path is a folder one may write in."""
+    parent = path.parent
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir():
+        raise argparse.ArgumentTypeError(f"{text}: {parent} is a file, so no folder can be made in it")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise argparse.ArgumentTypeError(f"{text}: {parent} is not writable")
+
+
+def _out_dir(text: str) -> str:
+    """An argparse type: an output folder (existing, or to be made where one may write), absolute."""
+    path = _path_text(text, "an output folder")
+    if path.exists() and not path.is_dir():
+        raise argparse.ArgumentTypeError(f"{_named(text, path)} exists and is not a folder: give an output folder")
+    if path.is_dir():
+        if not os.access(path, os.W_OK | os.X_OK):
+            raise argparse.ArgumentTypeError(f"{text}: the folder {path} is not writable")
+    else:
+        _writable_parent(text, path)
+    return str(path)
+
+
+def _out_file(text: str) -> str:
+    """An argparse type: a file to write (not a folder; its folder writable or makeable), absolute."""
+    path = _path_text(text, "an output file")
+    if path.is_dir():
+        raise argparse.ArgumentTypeError(f"{_named(text, path)} is a folder: give the file to write")
+    _writable_parent(text, path)
+    return str(path)
+
+
+def _binary_for(use: str = ""):
+    """An argparse type: an executable file, absolute (the runs start in their own folders)."""
+    def parse(text: str) -> str:
+        try:
+            path = _in_file("LIGGGHTS binary")(text)
+            if not os.access(path, os.X_OK):
+                raise argparse.ArgumentTypeError(f"{_named(text, Path(path))} is not executable")
+        except argparse.ArgumentTypeError as exc:
+            raise argparse.ArgumentTypeError(f"{exc}{f' ({use})' if use else ''}") from None
+        return path
+    parse.__name__ = "binary"
+    return parse
+
+
+_binary = _binary_for()
 
 
 def _size_file(text: str) -> tuple[int, str]:
     t, sep, path = text.partition("=")
-    if not sep or not t.isdigit() or not path:
-        raise argparse.ArgumentTypeError(f"expected TYPE=PATH, got {text!r}")
-    return int(t), path
+    if not sep or not t.isdigit() or int(t) < 1 or not path:
+        raise argparse.ArgumentTypeError(f"expected TYPE=PATH (a type >= 1 and a file of diameters), got {text!r}")
+    return int(t), _in_file("file of diameters [um]")(path)
+
+
+SCALE = _Range(0, 100, lo_open=True)     # fraction of Table 1's counts: 100 = ~5e5 particles
+PHI = _Range(0, 0.9, lo_open=True)       # packing fractions: no sphere packing is denser than 0.9
 
 
 def _generate_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--out", required=True, help="output folder (loose.data, sizes.csv, dense.*, checks.json)")
-    p.add_argument("--scale", type=float, default=1.0, help="fraction of the Table 1 particle counts (default 1)")
-    p.add_argument("--seed", type=int, default=1)
-    p.add_argument("--phi-loose", type=float, default=0.3, help="packing fraction of the loose packing")
-    p.add_argument("--phi", type=float, default=None,
+    p.add_argument("--out", type=_out_dir, required=True, help="output folder (loose.data, sizes.csv, dense.*, checks.json)")
+    p.add_argument("--scale", type=SCALE, default=1.0, help="fraction of the Table 1 particle counts (default 1; at most 100)")
+    p.add_argument("--seed", type=_Range(integer=True), default=1)
+    p.add_argument("--phi-loose", type=_Range(0.01, 0.35), default=0.3,
+                   help="packing fraction of the loose packing (default 0.3; random addition jams near 0.38)")
+    p.add_argument("--phi", type=PHI, default=None,
                    help="target packing fraction of the compaction (default 0.60); with --dense the densest it "
                         "may get, which the box is designed for (default 0.74)")
     p.add_argument("--dense", action="store_true",
@@ -55,29 +187,31 @@ def _generate_arguments(p: argparse.ArgumentParser) -> None:
                    help="how the specimen is compacted: liggghts (the package's lammps/in.generate, default) or "
                         "force-biased (the jammed specimen, as --dense, by the force-biased algorithm in Python: "
                         "seconds, no binary needed; not yet the default, A77)")
-    p.add_argument("--phi-start", type=float, default=DENSE_PHI_START,
+    p.add_argument("--phi-start", type=PHI, default=None,
                    help=f"with --dense: packing fraction of the first contraction (default {DENSE_PHI_START}, random "
                         "close packing of equal spheres, below the jamming point of any size mixture)")
-    p.add_argument("--jam-pressure", type=float, default=JAM_PRESSURE, metavar="PA",
+    p.add_argument("--jam-pressure", type=_Range(0, MAX_PRESSURE_PA, lo_open=True, unit="Pa"), default=None, metavar="PA",
                    help=f"with --dense: settled virial pressure [Pa] that counts as jammed (default {JAM_PRESSURE:g})")
     from .specimen.box_safety import RHO_MAX
-    p.add_argument("--rho-max", type=float, default=RHO_MAX,
+    p.add_argument("--rho-max", type=_Range(0, 1.2), default=RHO_MAX,
                    help=f"densest relative density the specimen will be pressed to (default {RHO_MAX}: a hot-press "
                         "cycle); the box must stay larger than its two largest particles there (A25; 0: the box at --phi)")
-    p.add_argument("--mass-scale", type=float, default=1.0, help="density factor (time/mass scaling)")
+    p.add_argument("--mass-scale", type=_Range(0, 1e15, lo_open=True), default=1.0,
+                   help="density factor (time/mass scaling, default 1)")
     p.add_argument("--compact", action=argparse.BooleanOptionalAction, default=True,
                    help="run LIGGGHTS (the package's lammps/in.generate) and check the dense specimen")
-    p.add_argument("--materials", default="examples/materials/nial_al2o3.toml", metavar="FILE.toml",
+    p.add_argument("--materials", type=_in_file("material table"), default="examples/materials/nial_al2o3.toml",
+                   metavar="FILE.toml",
                    help="material table (default: examples/materials/nial_al2o3.toml, relative to the current "
                         "folder, i.e. the repository root); its particle types named like a Table 1 phase "
                         "(NiAl, Al2O3) are the phases")
-    p.add_argument("--liggghts", metavar="PATH",
+    p.add_argument("--liggghts", type=_binary, metavar="PATH",
                    help="LIGGGHTS binary (default: env LIGGGHTS_BIN, else liggghts on PATH)")
-    p.add_argument("--np", type=int, default=1, help="MPI ranks for LIGGGHTS")
-    p.add_argument("--ncell", type=int, default=3, help="sub-cells per edge for the uniformity check")
-    p.add_argument("--contact-gap", type=float, default=0.01,
+    p.add_argument("--np", type=_Range(1, 1024, integer=True), default=1, help="MPI ranks for LIGGGHTS")
+    p.add_argument("--ncell", type=_Range(1, 20, integer=True), default=3, help="sub-cells per edge for the uniformity check")
+    p.add_argument("--contact-gap", type=_Range(0, 1), default=0.01,
                    help="contacts for the fabric: gap < this x (ri + rj) (0: overlapping pairs only)")
-    p.add_argument("--phases", type=_ints, metavar="TYPES",
+    p.add_argument("--phases", type=_list(_Range(1, 9, integer=True)), metavar="TYPES",
                    help="phases to include, by type of the table, e.g. 1,2 (default: every Table 1 phase of the "
                         "table, for nial_al2o3.toml 1 NiAl, 2 Al2O3 = the composite; one type = a pure powder with "
                         "that phase's Table 1 statistics and count)")
@@ -87,7 +221,18 @@ def _generate_arguments(p: argparse.ArgumentParser) -> None:
 
 def _generate(args) -> int:
     from . import materials, specimen
+    from .specimen.generator import DENSE_PHI_START, JAM_PRESSURE
     try:
+        dense_like = args.dense or args.dilute or args.packer == "force-biased"
+        if args.phi_start is not None and not dense_like:
+            raise ValueError("--phi-start applies with --dense, --dilute or --packer force-biased only")
+        if args.jam_pressure is not None and not args.dense:
+            raise ValueError("--jam-pressure applies with --dense only")
+        if not args.compact and (args.dense or args.dilute or args.liggghts or args.np > 1):
+            raise ValueError("--no-compact makes the loose packing only: --dense, --dilute, --liggghts and --np "
+                             "need the compaction")
+        args.phi_start = DENSE_PHI_START if args.phi_start is None else args.phi_start
+        args.jam_pressure = JAM_PRESSURE if args.jam_pressure is None else args.jam_pressure
         table1 = specimen.table1_phases(materials.load(args.materials))
         phases = specimen.select_phases(args.phases or [p["type"] for p in table1], dict(args.size_file), table1)
         if args.dilute and (args.dense or args.phi is None):
@@ -107,8 +252,9 @@ def _generate(args) -> int:
 
 
 def _pair_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("run", help="folder of a two-particle run (particles.dump, contacts.dump, log.liggghts)")
-    p.add_argument("--out", help="output folder for pair_history.csv / .png (default: the run folder)")
+    p.add_argument("run", type=_in_dir("two-particle run"),
+                   help="folder of a two-particle run (particles.dump, contacts.dump, log.liggghts)")
+    p.add_argument("--out", type=_out_dir, help="output folder for pair_history.csv / .png (default: the run folder)")
 
 
 def _pair(args) -> int:
@@ -130,9 +276,11 @@ def _pair(args) -> int:
 
 
 def _sizes_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("sizes_csv", metavar="SIZES_CSV", help="particle sizes (columns type, diameter_um; e.g. sizes.csv)")
-    p.add_argument("--out", help="output folder for fig04_05_size_distribution.csv / .png (default: the CSV's folder)")
-    p.add_argument("--scale", type=float, default=1.0, help="specimen scale for the Table 1 count targets (default 1)")
+    p.add_argument("sizes_csv", type=_in_file("sizes CSV"), metavar="SIZES_CSV",
+                   help="particle sizes (columns type, diameter_um; e.g. sizes.csv)")
+    p.add_argument("--out", type=_out_dir,
+                   help="output folder for fig04_05_size_distribution.csv / .png (default: the CSV's folder)")
+    p.add_argument("--scale", type=SCALE, default=1.0, help="specimen scale for the Table 1 count targets (default 1)")
 
 
 def _sizes(args) -> int:
@@ -155,8 +303,9 @@ def _sizes(args) -> int:
 
 
 def _materials_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("table", metavar="FILE.toml", help="material table (e.g. examples/materials/nial_al2o3.toml)")
-    p.add_argument("--out", required=True, metavar="FILE.in", help="LIGGGHTS include to write")
+    p.add_argument("table", type=_in_file("material table"), metavar="FILE.toml",
+                   help="material table (e.g. examples/materials/nial_al2o3.toml)")
+    p.add_argument("--out", type=_out_file, required=True, metavar="FILE.in", help="LIGGGHTS include to write")
 
 
 def _materials(args) -> int:
@@ -173,25 +322,34 @@ def _materials(args) -> int:
 
 def _run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--label", help="name of the run in legends (default: the folder name)")
-    p.add_argument("--every", type=int, default=1, help="use every k-th dump snapshot (default 1)")
+    p.add_argument("--every", type=_COUNT, default=1, help="use every k-th dump snapshot (default 1)")
     p.add_argument("--progress", action="store_true", help="progress bars while reading the dumps")
-    p.add_argument("--neck-states", type=_ints, metavar="S,S",
+    p.add_argument("--neck-states", type=_list(_Range(0, 9, integer=True)), metavar="S,S",
                    help="a/r_min statistics (Fig. 13, 14) over contacts in these states only, e.g. 1,2 "
                         "(default: all contacts, whatever their state)")
-    p.add_argument("--neck-targets", type=_floats, metavar="R,R,R",
+    p.add_argument("--neck-targets", type=_list(_Range(0, 1, lo_open=True)), metavar="R,R,R",
                    help="rho_rel of the Fig. 14 moments (default 0.75,0.87,0.995; first snapshot reaching "
                         "each, else the densest)")
-    p.add_argument("--vs-stages", type=_ints, metavar="S,S", default=[1, 2, 3],
+    p.add_argument("--vs-stages", type=_list(_Range(1, 5, integer=True)), metavar="S,S", default=[1, 2, 3],
                    help="stages shown in Fig. 12, 13, 15 (default 1,2,3: loading and sintering; 1,2,3,4,5: all)")
-    p.add_argument("--specimen-step", type=int, help="snapshot of Fig. 3 (default the first)")
-    p.add_argument("--network-step", type=int, help="snapshot of Fig. 11 (default the last of the hold)")
-    p.add_argument("--measured", metavar="CSV", help="measured relative density for Fig. 8 (relative_density and "
+    p.add_argument("--specimen-step", type=_STEP, help="snapshot of Fig. 3 (default the first)")
+    p.add_argument("--network-step", type=_STEP, help="snapshot of Fig. 11 (default the last of the hold)")
+    p.add_argument("--measured", type=_in_file("measured CSV"), metavar="CSV", help="measured relative density for Fig. 8 (relative_density and "
                    "time_min/time_s [process time] or temperature_C with --heating-rate)")
-    p.add_argument("--heating-rate", type=float, metavar="DEGC_PER_MIN",
+    p.add_argument("--heating-rate", type=RATE, metavar="DEGC_PER_MIN",
                    help="heating rate to place temperature_C measurements on the run's time axis")
-    p.add_argument("--measured-err", type=float, default=0.005, help="error bar when the CSV has no "
+    p.add_argument("--measured-err", type=ERR, default=None, help="error bar when the CSV has no "
                    "relative_density_err column (default 0.005)")
     p.add_argument("--measured-label", default="measured", help="legend of the measured points")
+
+
+RATE = _Range(0, 1e4, lo_open=True, unit="degC/min")
+ERR = _Range(0, 1, unit="(relative density)")
+
+
+def _measured_err(args) -> float:
+    from .readers.measured import DEFAULT_MEASURED_ERR
+    return DEFAULT_MEASURED_ERR if args.measured_err is None else args.measured_err
 
 
 def _cycle_run(args, path, label=None):
@@ -201,11 +359,14 @@ def _cycle_run(args, path, label=None):
 
 
 def _figure_options(args, run) -> dict:
+    if not args.measured and (args.heating_rate is not None or args.measured_err is not None):
+        raise ValueError("--heating-rate and --measured-err apply to --measured points: give --measured CSV")
     o = {"specimen_step": args.specimen_step, "network_step": args.network_step,
          "neck_targets": args.neck_targets, "measured_label": args.measured_label,
          "vs_stages": tuple(args.vs_stages) if args.vs_stages else None}
     if args.measured:
-        o["measured"] = run.read_measured(args.measured, args.heating_rate, args.measured_err)
+        o["measured"] = run.read_measured(args.measured, args.heating_rate,
+                                          _measured_err(args))
     return o
 
 
@@ -215,8 +376,9 @@ def _cycle_errors():
 
 
 def _report_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("run", metavar="RUN", help="cycle run folder (log.lammps, particles.dump, contacts.dump)")
-    p.add_argument("--out", required=True, help="output folder (report.md, figures, CSVs)")
+    p.add_argument("run", type=_in_dir("cycle run"), metavar="RUN",
+                   help="cycle run folder (log.lammps, particles.dump, contacts.dump)")
+    p.add_argument("--out", type=_out_dir, required=True, help="output folder (report.md, figures, CSVs)")
     _run_options(p)
 
 
@@ -235,10 +397,10 @@ def _report(args) -> int:
 
 def _fig_arguments(p: argparse.ArgumentParser) -> None:
     from .report import SINGLE_FIGURES
-    p.add_argument("run", metavar="RUN", help="cycle run folder")
+    p.add_argument("run", type=_in_dir("cycle run"), metavar="RUN", help="cycle run folder")
     p.add_argument("figures", nargs="+", metavar="FIG", choices=list(SINGLE_FIGURES),
                    help=f"figures to write: {', '.join(SINGLE_FIGURES)}")
-    p.add_argument("--out", required=True, help="output folder (NAME.png, NAME.csv)")
+    p.add_argument("--out", type=_out_dir, required=True, help="output folder (NAME.png, NAME.csv)")
     _run_options(p)
 
 
@@ -259,18 +421,20 @@ def _fig(args) -> int:
 
 
 def _compare_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("runs", nargs="+", metavar="RUN", help="cycle run folders")
+    p.add_argument("runs", type=_in_dir("cycle run"), nargs="+", metavar="RUN", help="cycle run folders")
     p.add_argument("--labels", nargs="+", help="legend label of each run (default: folder names)")
-    p.add_argument("--out", required=True, help="output folder (fig09a_density, fig09b_rate, fig10_sintering)")
+    p.add_argument("--out", type=_out_dir, required=True, help="output folder (fig09a_density, fig09b_rate, fig10_sintering)")
     p.add_argument("--measured", action="append", default=[], metavar="[RUN_NO=]CSV",
                    help="measured points for Fig. 10: the i-th option goes with the i-th run, or "
                         "RUN_NO=CSV (1-based) names the run; repeatable")
-    p.add_argument("--heating-rate", type=float, action="append", default=[], metavar="DEGC_PER_MIN",
+    p.add_argument("--heating-rate", type=RATE, action="append", default=[], metavar="DEGC_PER_MIN",
                    help="heating rate of the measurements with temperature_C (one for all, or one per --measured)")
-    p.add_argument("--measured-err", type=float, default=0.005, help="error bar without relative_density_err (0.005)")
+    p.add_argument("--measured-err", type=ERR, default=None, help="error bar without relative_density_err (0.005)")
     p.add_argument("--measured-label", default="measured", help="legend of the measured points")
-    p.add_argument("--rate-window", type=float, default=60.0, help="Savitzky-Golay window [s] of Fig. 9b (60)")
-    p.add_argument("--rate-dt", type=float, help="resampling step [s] of Fig. 9b (default the median thermo spacing)")
+    p.add_argument("--rate-window", type=_Range(0, 1e9, lo_open=True, unit="s"), default=60.0,
+                   help="Savitzky-Golay window [s] of Fig. 9b (60)")
+    p.add_argument("--rate-dt", type=_Range(0, 1e9, lo_open=True, unit="s"),
+                   help="resampling step [s] of Fig. 9b (default the median thermo spacing)")
     p.add_argument("--progress", action="store_true")
 
 
@@ -279,9 +443,12 @@ def _compare(args) -> int:
     try:
         if args.labels and len(args.labels) != len(args.runs):
             raise ValueError(f"--labels: {len(args.labels)} label(s) for {len(args.runs)} run(s)")
+        if not args.measured and (args.heating_rate or args.measured_err is not None):
+            raise ValueError("--heating-rate and --measured-err apply to --measured points: give --measured CSV")
         labels = args.labels or [None] * len(args.runs)
         runs = [CycleRun(path, label, progress=args.progress) for path, label in zip(args.runs, labels)]
-        measured = measured_for_runs(runs, args.measured, args.heating_rate, args.measured_err)
+        measured = measured_for_runs(runs, args.measured, args.heating_rate,
+                                     _measured_err(args))
         written = write_compare(runs, args.out, measured, args.measured_label, args.rate_window, args.rate_dt)
     except _cycle_errors() as exc:
         return _fail(exc)
@@ -289,12 +456,12 @@ def _compare(args) -> int:
 
 
 def _vtk_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("run", metavar="RUN", help="cycle run folder")
+    p.add_argument("run", type=_in_dir("cycle run"), metavar="RUN", help="cycle run folder")
     which = p.add_mutually_exclusive_group(required=True)
-    which.add_argument("--step", type=int, action="append", metavar="N", help="dump step (repeatable)")
+    which.add_argument("--step", type=_STEP, action="append", metavar="N", help="dump step (repeatable)")
     which.add_argument("--last", action="store_true", help="the last complete snapshot")
     which.add_argument("--all", action="store_true", help="every snapshot (a file series for ParaView)")
-    p.add_argument("--out", required=True, help="output folder (particles_STEP.vtk, contacts_STEP.vtk)")
+    p.add_argument("--out", type=_out_dir, required=True, help="output folder (particles_STEP.vtk, contacts_STEP.vtk)")
     p.add_argument("--progress", action="store_true")
 
 
@@ -314,14 +481,24 @@ def _vtk(args) -> int:
     return 0
 
 
+def _log_path(text: str) -> str:
+    """An argparse type: a log file (it may not exist yet: the watch waits for it), not a folder."""
+    path = _path_text(text, "a log")
+    if path.is_dir():
+        raise argparse.ArgumentTypeError(f"{_named(text, path)} is a folder: give its log.lammps")
+    return str(path)
+
+
 def _watch_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("log", metavar="LOG", help="log.lammps of a running (or finished) cycle")
-    p.add_argument("--pid", type=int, help="process of the run (e.g. mpirun): the watch ends when it ends")
-    p.add_argument("--interval", type=float, default=30.0,
+    p.add_argument("log", type=_log_path, metavar="LOG", help="log.lammps of a running (or finished) cycle")
+    p.add_argument("--pid", type=_COUNT, help="process of the run (e.g. mpirun): the watch ends when it ends")
+    p.add_argument("--interval", type=_Range(0, 86400, lo_open=True, unit="s"), default=30.0,
                    help="seconds between lines when the output is not a terminal (default 30)")
-    p.add_argument("--poll", type=float, default=1.0, help="seconds between looks at the log (default 1)")
-    p.add_argument("--wait", type=float, default=60.0,
-                   help="without --pid: seconds to wait for the log to appear (default 60)")
+    p.add_argument("--poll", type=_Range(0, 3600, lo_open=True, unit="s"), default=1.0,
+                   help="seconds between looks at the log (default 1)")
+    p.add_argument("--wait", type=_Range(0, 86400, unit="s"), default=60.0,
+                   help="seconds to wait for the log to appear and to show it is a LIGGGHTS log with thermo rows "
+                        "(default 60; with --pid the log may take as long as the run starts)")
 
 
 def _watch(args) -> int:
@@ -336,13 +513,14 @@ def _names(text: str) -> list[str]:
 
 
 def _loop_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("dataset", metavar="DATASET.toml", help="dataset description (e.g. examples/measured/alumina/dataset.toml)")
-    p.add_argument("--out", required=True, help="output folder (report.md, figures, CSVs)")
+    p.add_argument("dataset", type=_in_file("dataset description"), metavar="DATASET.toml",
+                   help="dataset description (e.g. examples/measured/alumina/dataset.toml)")
+    p.add_argument("--out", type=_out_dir, required=True, help="output folder (report.md, figures, CSVs)")
     p.add_argument("--fit", type=_names, metavar="CURVES",
                    help="curves to calibrate on, by label or (where unique) heating rate, e.g. 5,20 (default: all but "
                         "the middle rate of three or more curves, else all)")
     p.add_argument("--validate", type=_names, metavar="CURVES", help="held-out curves (default: the others)")
-    p.add_argument("--validate-blocks", type=int, default=None, metavar="N",
+    p.add_argument("--validate-blocks", type=_Range(0, 100, integer=True), default=None, metavar="N",
                    help="with fewer than three fitted curves, the held-out gate leaves out each of N blocks (in time) of "
                         "every fitted curve in turn (default 3; 0: none, then only --validate curves are held out)")
     p.add_argument("--params", type=_names, metavar="NAMES",
@@ -350,33 +528,37 @@ def _loop_arguments(p: argparse.ArgumentParser) -> None:
                         "diameter_um, closure_density, EFFECT__PARAM; the pair suffix is added)")
     p.add_argument("--effects", type=_names, default=["all"], metavar="all|NAMES",
                    help="candidate effects to try (default: all of data/effects.toml that apply)")
-    p.add_argument("--max-effects", type=int, default=2, help="at most this many effects switched on (default 2)")
-    p.add_argument("--max-nfev", type=int, default=400, help="model evaluations per fit (default 400)")
-    p.add_argument("--posterior", type=int, default=0, metavar="STEPS",
+    p.add_argument("--max-effects", type=_Range(0, 20, integer=True), default=2,
+                   help="at most this many effects switched on (default 2)")
+    p.add_argument("--max-nfev", type=_Range(10, 1e7, integer=True), default=400,
+                   help="model evaluations per fit (default 400; fewer than 10 cannot move a fit)")
+    p.add_argument("--posterior", type=_Range(0, 1e7, integer=True), default=0, metavar="STEPS",
                    help="also sample the final fit's posterior with emcee, STEPS steps (default 0: no)")
-    p.add_argument("--dem-confirm", type=float, default=0.1, metavar="SCALE",
+    p.add_argument("--dem-confirm", type=_Range(0, 100), default=0.1, metavar="SCALE",
                    help="the DEM stage: the before/after numbers from DEM runs on a reduced specimen of this scale "
                         "(fraction of Table 1's counts; default 0.1), the reduced model's values carried over by space "
                         "mapping (A68); 0: no DEM stage, the report's numbers are then the reduced model's (minutes "
                         "instead of seconds: the DEM stage takes about 15 min for three alumina curves on 2 cores)")
-    p.add_argument("--dem-jobs", type=int, default=2, help="DEM runs at a time (default 2, one core each)")
+    p.add_argument("--dem-jobs", type=_Range(1, 256, integer=True), default=2,
+                   help="DEM runs at a time (default 2, one core each)")
     from .loop.confirm import DEM_ADAPT_RATE, DEM_ITERATIONS, DEM_REFITS, DEM_SEEDS, DEM_TIME_SCALE
-    p.add_argument("--dem-time-scale", type=float, default=DEM_TIME_SCALE,
+    p.add_argument("--dem-time-scale", type=_Range(0, 1e12, lo_open=True), default=DEM_TIME_SCALE,
                    help=f"least hot time scale of the DEM runs (default {DEM_TIME_SCALE:g}; cold 10x; adapting up to 15x / 100x; "
                         "with --dem-adapt 0 the fixed hot scale)")
-    p.add_argument("--dem-adapt", type=float, default=DEM_ADAPT_RATE, metavar="RATE",
+    p.add_argument("--dem-adapt", type=_Range(0, 1e6, unit="1/s"), default=DEM_ADAPT_RATE, metavar="RATE",
                    help=f"the DEM runs' adaptive time scale: the specimen's strain rate in simulated time [1/s] "
                         f"(default {DEM_ADAPT_RATE:g}, as in.cycle; 0: fixed scales, A70)")
-    p.add_argument("--dem-iterations", type=int, default=DEM_ITERATIONS, metavar="N",
+    p.add_argument("--dem-iterations", type=_Range(1, 100, integer=True), default=DEM_ITERATIONS, metavar="N",
                    help=f"space-mapping extractions (default {DEM_ITERATIONS}; each further one re-extracts the shift from DEM runs "
                         "at the mapped values on the fitted curves, A68)")
-    p.add_argument("--dem-refit", type=int, default=DEM_REFITS, metavar="N",
+    p.add_argument("--dem-refit", type=_Range(0, 100, integer=True), default=DEM_REFITS, metavar="N",
                    help=f"defect-correction steps after the mapping (default {DEM_REFITS}; each runs the DEM on the fitted curves, "
                         "corrects the reduced model by the DEM curve and calibrates it again on the data, A71)")
-    p.add_argument("--dem-seeds", type=int, default=DEM_SEEDS, metavar="N",
+    p.add_argument("--dem-seeds", type=_Range(1, 100, integer=True), default=DEM_SEEDS, metavar="N",
                    help=f"specimens of the DEM stage's final runs (default {DEM_SEEDS}: the refit's and N-1 fresh ones; the "
                         "report's DEM curves are the fresh ones' mean and its verdict needs each of them to agree, A72)")
-    p.add_argument("--liggghts", metavar="PATH", help="LIGGGHTS binary of the DEM stage (default: env LIGGGHTS_BIN, "
+    p.add_argument("--liggghts", type=_binary_for("the loop's DEM stage; --dem-confirm 0 skips it"), metavar="PATH",
+                   help="LIGGGHTS binary of the DEM stage (default: env LIGGGHTS_BIN, "
                                                       "else liggghts on PATH)")
 
 
@@ -385,36 +567,14 @@ def _loop(args) -> int:
     from .loop.report import write_report
     from .loop.select import run_loop
     try:
+        for opt, names in (("--fit", args.fit), ("--validate", args.validate)):
+            twice = sorted({n for n in names or [] if names.count(n) > 1})
+            if twice:
+                raise ValueError(f"{opt} names {', '.join(twice)} more than once")
+        if args.dem_confirm == 0 and (args.liggghts or args.dem_jobs != 2):
+            raise ValueError("--liggghts and --dem-jobs apply to the DEM stage, which --dem-confirm 0 leaves out")
+        Path(args.out).mkdir(parents=True, exist_ok=True)    # checked writable at parse time
         ds = load_dataset(args.dataset)
-        if args.max_effects < 0:
-            raise ValueError(f"--max-effects must be >= 0, got {args.max_effects}")
-        if args.max_nfev < 10:
-            raise ValueError(f"--max-nfev must be >= 10 (model evaluations per fit), got {args.max_nfev}")
-        if args.posterior < 0:
-            raise ValueError(f"--posterior must be >= 0 (emcee steps; 0: none), got {args.posterior}")
-        if args.validate_blocks is not None and args.validate_blocks < 0:
-            raise ValueError(f"--validate-blocks must be >= 0, got {args.validate_blocks}")
-        out = Path(args.out)
-        if out.exists() and not out.is_dir():
-            raise ValueError(f"--out {args.out}: exists and is not a folder")
-        try:
-            out.mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            raise ValueError(f"--out {args.out}: cannot create the folder ({exc.strerror})") from None
-        if args.dem_confirm < 0:
-            raise ValueError(f"--dem-confirm must be >= 0 (0: no DEM stage), got {args.dem_confirm}")
-        if args.dem_jobs < 1:
-            raise ValueError(f"--dem-jobs must be >= 1, got {args.dem_jobs}")
-        if args.dem_iterations < 1:
-            raise ValueError(f"--dem-iterations must be >= 1, got {args.dem_iterations}")
-        if args.dem_refit < 0:
-            raise ValueError(f"--dem-refit must be >= 0, got {args.dem_refit}")
-        if args.dem_seeds < 1:
-            raise ValueError(f"--dem-seeds must be >= 1, got {args.dem_seeds}")
-        if not args.dem_time_scale > 0:
-            raise ValueError(f"--dem-time-scale must be > 0, got {args.dem_time_scale}")
-        if not args.dem_adapt >= 0:
-            raise ValueError(f"--dem-adapt must be >= 0 [1/s] (0: fixed time scales), got {args.dem_adapt}")
         if args.dem_confirm > 0:                     # before the search: the DEM stage needs the binary
             from .specimen.generator import liggghts_binary
             try:

@@ -66,6 +66,7 @@ class ThermoState:
         self.total_wall_s: float | None = None
         self.error: str | None = None
         self.finished_line = False                    # in.cycle's own last line, "cycle finished: ..."
+        self.looks_like_log = False                   # a LIGGGHTS/LAMMPS banner or a thermo header seen
         self._columns: list[str] | None = None
 
     @property
@@ -96,8 +97,11 @@ class ThermoState:
         words = line.split()
         if not words:
             return False
+        if words[0] in ("LIGGGHTS", "LAMMPS") and len(words) > 1 and words[1].startswith("("):
+            self.looks_like_log = True
         if words[0] == "Step":
             self._columns = [short_thermo_name(w) for w in words]
+            self.looks_like_log = True
         elif line.startswith("Loop time of"):
             self._columns = None
             if "finish time" in line:             # LIGGGHTS: "..., finish time Wed Dec 16 10:01:26 2026"
@@ -191,13 +195,17 @@ def watch(log, pid: int | None = None, interval: float | None = None, poll: floa
           wait_s: float = 60.0, out=None, clock=time.time) -> int:
     """Follow ``log`` until the run ends (see the module docstring); returns 0 if the cycle was
     done, 1 at an ERROR line or if the process ended before the cycle was done, 2 if the log
-    never had a thermo row (within ``wait_s`` without ``pid``, or before the process ended).
+    never had a thermo row (within ``wait_s`` without ``pid``, or before the process ended) or is
+    not a LIGGGHTS log (no banner nor thermo header within ``wait_s``), or is a folder.
     ``interval``: seconds between lines when ``out`` is not a terminal (default 30; on a
     terminal the line is rewritten every ``poll`` seconds)."""
     out = out or sys.stdout
     tty = out.isatty()
     interval = poll if tty else (30.0 if interval is None else interval)
     follower, state, rate = LogFollower(log), ThermoState(), ProgressRate()
+    if follower.path.is_dir():
+        print(f"ERROR: {follower.path} is a folder: give its log.lammps", file=sys.stderr)
+        return 2
     t_start = clock()
     last_print = None
     try:
@@ -209,9 +217,18 @@ def watch(log, pid: int | None = None, interval: float | None = None, poll: floa
                     rate.add(now, state.values["progress"])
             ended = state.error is not None or gone or (pid is None and state.cycle_done)
             if state.rows == 0 and not ended:
-                if pid is None and now - t_start > wait_s and not follower.path.exists():
-                    print(f"ERROR: no log {follower.path} after {wait_s:g} s", file=sys.stderr)
-                    return 2
+                if now - t_start > wait_s:
+                    if pid is None and not follower.path.exists():
+                        print(f"ERROR: no log {follower.path} after {wait_s:g} s", file=sys.stderr)
+                        return 2
+                    if follower.path.exists() and not state.looks_like_log:
+                        print(f"ERROR: {follower.path} is not a LIGGGHTS log: no LIGGGHTS/LAMMPS banner nor thermo "
+                              f"header in it after {wait_s:g} s", file=sys.stderr)
+                        return 2
+                    if pid is None:     # without a process to follow, a log that never starts is the end
+                        print(f"ERROR: {follower.path} has no thermo row after {wait_s:g} s (a run that never "
+                              "started? give --pid to follow a run that is still setting up)", file=sys.stderr)
+                        return 2
                 time.sleep(poll)
                 continue
             elapsed = state.elapsed(datetime.now())
