@@ -104,6 +104,8 @@ def _field(spec: Num):
 def _text(value):
     if not isinstance(value, str):
         raise ValueError("must be a text in quotes")
+    if not value.strip():
+        raise ValueError("must not be empty")
     return value
 
 
@@ -258,7 +260,7 @@ MEASURED = {"temperature_C": TEMPERATURE_C, "relative_density": RELATIVE_DENSITY
             "time_s": Num(unit="s"), "time_min": Num(unit="min"), "pressure_MPa": PRESSURE_MPA,
             "relative_density_err": Num(0, 1, hints=((1e-2, "percent"),))}
 #: size files (readers/sizes.py, specimen --size-file)
-SIZES = {"type": Num(1, 9, integer=True), "diameter_um": DIAMETER_UM}
+SIZES = {"id": Num(1, 1e15, integer=True), "type": Num(1, 9, integer=True), "diameter_um": DIAMETER_UM}
 
 
 def column_values(path, column: str, texts, spec: Num) -> np.ndarray:

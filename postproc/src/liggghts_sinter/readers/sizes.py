@@ -44,7 +44,7 @@ def read_sizes_csv(path) -> pd.DataFrame:
     sizes = pd.DataFrame({c: schema.column_values(path, c, raw[c], schema.SIZES[c]) if c in schema.SIZES
                           else pd.to_numeric(raw[c], errors="coerce").to_numpy() for c in raw.columns})
     for c in sizes.columns.drop("diameter_um"):    # whole numbers (type, id) as integers, as pandas reads them
-        if sizes[c].notna().all() and (sizes[c] == sizes[c].round()).all():
+        if np.isfinite(sizes[c]).all() and (sizes[c] == sizes[c].round()).all():
             sizes[c] = sizes[c].astype(np.int64)
     with open(path, "rb") as f:     # written whole, the file ends with a newline
         f.seek(-1, 2)
