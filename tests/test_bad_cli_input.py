@@ -112,7 +112,7 @@ CASES = {
     "generate-scale-negative": (lambda p: generate(p, "--scale", "-1"), ["argument --scale: -1 is outside", "(0, 100]"]),
     "generate-scale-1e6": (lambda p: generate(p, "--scale", "1e6"), ["argument --scale: 1e6 is outside"]),
     "generate-scale-0": (lambda p: generate(p, "--scale", "0"), ["argument --scale: 0 is outside"]),
-    "generate-phi-1.5": (lambda p: generate(p, "--phi", "1.5"), ["argument --phi: 1.5 is outside", "(0, 0.9]"]),
+    "generate-phi-1-5": (lambda p: generate(p, "--phi", "1.5"), ["argument --phi: 1.5 is outside", "(0, 0.9]"]),
     "generate-phi-loose-0": (lambda p: generate(p, "--phi-loose", "0"), ["argument --phi-loose: 0 is outside"]),
     "generate-mass-scale-negative": (lambda p: generate(p, "--mass-scale", "-1"), ["argument --mass-scale: -1 is outside"]),
     "generate-out-a-file": (lambda p: ["generate", "--out", str(NIAL), "--no-compact"], ["argument --out", "not a folder"]),
@@ -180,3 +180,21 @@ def test_relative_paths_are_resolved_before_the_run(tmp_path, monkeypatch):
     exe.chmod(0o644)
     with pytest.raises(Exception, match="is not executable"):
         _binary("bin/liggghts")
+
+
+@pytest.mark.timeout(120)
+def test_a_fit_at_its_evaluation_cap_is_no_result(tmp_path, capsys):
+    """--max-nfev 10 stops the fit before it converges: exit 1, one ERROR line, the report marked failed."""
+    code = cli(loop(dataset(tmp_path), tmp_path, "--max-nfev", "10", "--max-effects", "0", "--dem-confirm", "0"))
+    err = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
+    assert code == 1 and len(err) == 1 and err[0].startswith("ERROR: the final fit did not converge"), (code, err)
+    assert "## The fit failed" in (tmp_path / "o" / "report.md").read_text()
+
+
+def test_docs_list_every_case():
+    """docs/inputs.md names every case of this file, and every case or test it names exists"""
+    from test_bad_input import _doc_rows, _other_test_ids
+    listed = {c for section in ("## Files the user writes", "## Values of the Python command line")
+              for row in _doc_rows(section) for c in re.findall(r"`([\w-]+)`", row[-1])}
+    assert set(CASES) <= listed, set(CASES) - listed
+    assert listed <= set(_other_test_ids()), listed - set(_other_test_ids())

@@ -60,6 +60,7 @@ def _other_test_ids() -> list[str]:
         text = path.read_text()
         ids += re.findall(r"^def (test_\w+)", text, flags=re.M)
         ids += re.findall(r'case\("([\w-]+)"', text)                   # test_temperature_fix.py's table
+        ids += re.findall(r'^    "([\w-]+)": \(', text, flags=re.M)      # test_bad_cli_input.py's CASES
         for block in re.findall(r"ids=\[([^\]]*)\]", text):
             ids += re.findall(r'"([\w-]+)"', block)
     return ids

@@ -585,6 +585,13 @@ def _loop(args) -> int:
                        effects="all" if args.effects == ["all"] else args.effects, max_effects=args.max_effects,
                        max_nfev=args.max_nfev, blocks=args.validate_blocks,
                        posterior={"steps": args.posterior} if args.posterior > 0 else None)
+        failed = [p for p in res.final.problems if p.startswith("not converged")]
+        if failed:                  # a fit that did not converge is no result: marked, no DEM stage on it
+            path = write_report(res, args.out, ["## The fit failed", "", f"{failed[0]}: the numbers of this report "
+                                                "are not results (more --max-nfev, or fewer --params)."])
+            print(f"ERROR: the final fit did not converge ({failed[0]}): {path} is marked failed, no result",
+                  file=sys.stderr)
+            return 1
         stage = None
         if args.dem_confirm > 0:
             from .loop.confirm import dem_confirm

@@ -52,7 +52,7 @@ def kernel_library() -> ctypes.CDLL:
             lib.sinter_kernel_default_closure_density.restype = ctypes.c_double
             _lib = lib
             return lib
-    raise FileNotFoundError("ERROR: no reduced-model kernel " + KERNEL_NAME + " (tried: " + ", ".join(map(str, tried))
+    raise FileNotFoundError("no reduced-model kernel " + KERNEL_NAME + " (tried: " + ", ".join(map(str, tried))
                             + "); build it with scripts/setup.sh or set LIGGGHTS_SINTER_KERNEL")
 
 
