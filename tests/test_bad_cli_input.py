@@ -167,6 +167,21 @@ def test_report_measured(tmp_path, capsys, cycle_run, csv, argv, words):
     assert not (tmp_path / "out" / "report.md").exists()
 
 
+@pytest.mark.parametrize("argv,words", [
+    (lambda run, csv: ["--measured", csv, "--measured", f"1={csv}"], ["run 1", "already has measured points"]),
+    (lambda run, csv: ["--labels", "a", "a"], ["--labels: a given to more than one run"]),
+], ids=["compare-two-csvs-for-one-run", "compare-same-label"])
+def test_compare_refuses_what_it_would_drop(tmp_path, capsys, cycle_run, argv, words):
+    (tmp_path / "m.csv").write_text("time_min,relative_density\n0,0.6\n10,0.7\n")
+    extra = argv(cycle_run, str(tmp_path / "m.csv"))
+    labels = [] if "--labels" in extra else ["--labels", "a", "b"]
+    assert cli(["compare", str(cycle_run), str(cycle_run), *labels, "--out", str(tmp_path / "out"), *extra]) == 2
+    err = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
+    assert len(err) == 1 and err[0].startswith("ERROR: "), err
+    for w in words:
+        assert w in err[0], (w, err[0])
+
+
 def test_relative_paths_are_resolved_before_the_run(tmp_path, monkeypatch):
     """A relative --liggghts (or --out) is made absolute at parse time: the runs start in their own
     folders, where the relative path would name nothing."""

@@ -6,12 +6,12 @@ Each subcommand registers itself in :data:`SUBCOMMANDS` as ``name: (add_argument
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import sys
 from pathlib import Path
 
 from .bounds import MAX_PRESSURE_PA
+from .schema import Num
 
 
 def _fail(exc) -> int:
@@ -21,32 +21,22 @@ def _fail(exc) -> int:
 
 # --- values checked at parse time: a number's range, a path's kind, before any work ---------------
 
-class _Range:
-    """An argparse type: a number (an integer with ``integer``) in [lo, hi] (``lo_open``: lo
-    excluded); the message says the value and the range."""
+class _Range(Num):
+    """An argparse type: a number (an integer with ``integer``) of a :class:`~.schema.Num` range;
+    the message says the value and the range."""
 
-    def __init__(self, lo=None, hi=None, *, lo_open=False, integer=False, unit=""):
-        self.lo, self.hi, self.lo_open, self.integer, self.unit = lo, hi, lo_open, integer, unit
-        self.__name__ = "integer" if integer else "number"     # argparse names the type in its messages
-
-    @property
-    def expected(self) -> str:
-        kind = "an integer" if self.integer else "a number"
-        unit = f" {self.unit}" if self.unit else ""
-        if self.lo is not None and self.hi is not None:
-            return f"{kind} in {'(' if self.lo_open else '['}{self.lo:g}, {self.hi:g}]{unit}"
-        if self.lo is not None:
-            return f"{kind} {'>' if self.lo_open else '>='} {self.lo:g}{unit}"
-        return f"{kind}{unit}"
+    def __init__(self, *args, **kw):
+        super().__init__(*args, **kw)
+        self.__name__ = "integer" if self.integer else "number"     # argparse names the type in its messages
 
     def __call__(self, text: str):
         try:
             x = int(text) if self.integer else float(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r} is not {self.expected}") from None
-        bad_lo = self.lo is not None and (x <= self.lo if self.lo_open else x < self.lo)
-        if not math.isfinite(x) or bad_lo or self.hi is not None and x > self.hi:
-            raise argparse.ArgumentTypeError(f"{text} is outside the allowed values: must be {self.expected}")
+            raise argparse.ArgumentTypeError(f"{text!r} is not {'an integer' if self.integer else 'a number'}: "
+                                             f"must be {self.expected}") from None
+        if not self.ok(x):
+            raise argparse.ArgumentTypeError(f"{text} {self.problem(x)}")
         return x
 
 
@@ -443,6 +433,9 @@ def _compare(args) -> int:
     try:
         if args.labels and len(args.labels) != len(args.runs):
             raise ValueError(f"--labels: {len(args.labels)} label(s) for {len(args.runs)} run(s)")
+        twice = sorted({x for x in args.labels or [] if args.labels.count(x) > 1})
+        if twice:
+            raise ValueError(f"--labels: {', '.join(twice)} given to more than one run (the legends would not tell them apart)")
         if not args.measured and (args.heating_rate or args.measured_err is not None):
             raise ValueError("--heating-rate and --measured-err apply to --measured points: give --measured CSV")
         labels = args.labels or [None] * len(args.runs)

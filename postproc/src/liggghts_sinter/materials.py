@@ -15,6 +15,7 @@ import re
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import get_args
 
 from . import schema
 
@@ -37,18 +38,15 @@ TYPE_KEYS = {
     "density": ("kg/m^3", "theoretical density at room temperature"),
     "expansion": ("1/K", "linear thermal expansion coefficient"),
 }
-PARTICLE_KEYS = ("E", "nu", "density", "expansion", *SINTER_KEYS)
-WALL_KEYS = ("E", "nu", "density")
 # contact constants: key -> (unit, meaning)
 CONTACT_KEYS = {
     "restitution": ("-", "coefficient of restitution (A4)"),
     "friction": ("-", "particle-particle friction coefficient (A5)"),
     "wall_friction": ("-", "particle-wall friction coefficient (A5)"),
 }
-MIXING_RULES = ("arithmetic", "none")
-PAIR_CONTACT_KEYS = ("restitution", "friction")
+MIXING_RULES = get_args(schema.MaterialSintering.model_fields["mixing"].annotation)   # the schema's choices
 NAME_PATTERN = re.compile(r"[A-Za-z][A-Za-z0-9_]*$")    # a LIGGGHTS variable-name suffix
-MAX_TYPES = 9           # pair variables are KEY_IJ with one digit per type
+MAX_TYPES = schema.MAX_TYPES     # pair variables are KEY_IJ with one digit per type
 
 
 

@@ -418,6 +418,9 @@ def measured_for_runs(runs: list[CycleRun], items, heating_rates=(), default_err
             path = item
         if not 0 <= k < len(runs):
             raise ValueError(f"--measured {item}: no run number {k + 1} (have {len(runs)})")
+        if runs[k].label in measured:       # a second CSV for one run would replace the first
+            raise ValueError(f"--measured {item}: run {k + 1} ({runs[k].label}) already has measured points; "
+                             "give one CSV per run")
         rate = heating_rates[i] if len(heating_rates) > 1 else heating_rates[0] if heating_rates else None
         measured[runs[k].label] = runs[k].read_measured(path, rate, default_err)
     return measured

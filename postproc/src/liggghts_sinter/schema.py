@@ -56,7 +56,7 @@ class Num:
             return f"{kind} {'>' if self.lo_open else '>='} {_g(self.lo)}{unit}"
         if self.hi is not None:
             return f"{kind} {'<' if self.hi_open else '<='} {_g(self.hi)}{unit}"
-        return f"a finite {kind[2:] if kind.startswith('a ') else kind}{unit}"
+        return f"a finite {'integer' if self.integer else 'number'}{unit}"
 
     def ok(self, x: float) -> bool:
         if not math.isfinite(x):
@@ -111,6 +111,8 @@ def _text(value):
 
 Text = Annotated[str, BeforeValidator(_text)]
 _STRICT = ConfigDict(extra="forbid")
+MAX_TYPES = 9           # atom types: the include's pair variables are KEY_IJ, one digit per type
+TYPE_ID = Num(1, MAX_TYPES, integer=True)
 
 # --- shared quantities ---------------------------------------------------------------------------
 TEMPERATURE_C = Num(-ZERO_C_K, MAX_TEMPERATURE_C, lo_open=True, unit="degC", hints=((1 / 1e3, "mK"),))
@@ -141,7 +143,7 @@ _DENSITY = num(100, 1e5, unit="kg/m^3", meaning="theoretical density", hints=((1
 
 class WallType(BaseModel):
     model_config = _STRICT
-    id: Annotated[int, BeforeValidator(Num(1, 9, integer=True).check)]
+    id: _field(TYPE_ID)
     kind: Literal["wall"]
     E: _E
     nu: _NU
@@ -164,7 +166,7 @@ _S = {k: _field(s) for k, s in SINTER_SPECS.items()}
 
 class ParticleType(BaseModel):
     model_config = _STRICT
-    id: Annotated[int, BeforeValidator(Num(1, 9, integer=True).check)]
+    id: _field(TYPE_ID)
     kind: Literal["particle"] = "particle"
     E: _E
     nu: _NU
@@ -211,7 +213,7 @@ class DatasetTable(BaseModel):
     name: Text
     source: Text
     material: Text
-    types: _list_of(Num(1, 9, integer=True), "integers in [1, 9] (particle types)")
+    types: _list_of(TYPE_ID, f"integers {TYPE_ID.expected} (particle types)")
     diameters_um: _list_of(DIAMETER_UM, f"numbers {DIAMETER_UM.expected}")
     volume_fractions: _list_of(Num(0, 1, lo_open=True), "numbers in (0, 1]") | None = None
     green_density: _field(GREEN_DENSITY) | None = None
@@ -260,7 +262,7 @@ MEASURED = {"temperature_C": TEMPERATURE_C, "relative_density": RELATIVE_DENSITY
             "time_s": Num(unit="s"), "time_min": Num(unit="min"), "pressure_MPa": PRESSURE_MPA,
             "relative_density_err": Num(0, 1, hints=((1e-2, "percent"),))}
 #: size files (readers/sizes.py, specimen --size-file)
-SIZES = {"id": Num(1, 1e15, integer=True), "type": Num(1, 9, integer=True), "diameter_um": DIAMETER_UM}
+SIZES = {"id": Num(1, 1e15, integer=True), "type": TYPE_ID, "diameter_um": DIAMETER_UM}
 
 
 def column_values(path, column: str, texts, spec: Num) -> np.ndarray:
