@@ -52,6 +52,11 @@ def not_a_log(tmp_path):
     return tmp_path / "notes.txt"
 
 
+def banner_only(tmp_path):
+    (tmp_path / "log.lammps").write_text("LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0)\n")
+    return tmp_path / "log.lammps"
+
+
 def generate(tmp_path, *args):
     return ["generate", "--out", str(tmp_path / "g"), "--materials", str(NIAL), "--no-compact", *args]
 
@@ -121,6 +126,8 @@ CASES = {
     "watch-a-folder": (lambda p: ["watch", str(p), "--wait", "1"], ["argument LOG", "is a folder"]),
     "watch-not-a-log": (lambda p: ["watch", str(not_a_log(p)), "--wait", "0.5", "--poll", "0.1"],
                         ["notes.txt is not a LIGGGHTS log"]),
+    "watch-log-stopped-before-thermo": (lambda p: ["watch", str(banner_only(p)), "--wait", "0.5", "--poll", "0.1"],
+                                        ["log.lammps has no thermo row and has not grown for 0.5 s"]),
     "watch-poll-0": (lambda p: ["watch", str(p / "log.lammps"), "--poll", "0"], ["argument --poll: 0 is outside"]),
     "sizes-a-folder": (lambda p: ["sizes", str(p)], ["argument SIZES_CSV", "is a folder"]),
 }

@@ -195,8 +195,9 @@ def watch(log, pid: int | None = None, interval: float | None = None, poll: floa
           wait_s: float = 60.0, out=None, clock=time.time) -> int:
     """Follow ``log`` until the run ends (see the module docstring); returns 0 if the cycle was
     done, 1 at an ERROR line or if the process ended before the cycle was done, 2 if the log
-    never had a thermo row (within ``wait_s`` without ``pid``, or before the process ended) or is
-    not a LIGGGHTS log (no banner nor thermo header within ``wait_s``), or is a folder.
+    never had a thermo row (without ``pid``: missing, or not grown, for ``wait_s``; with it: before
+    the process ended), is not a LIGGGHTS log (no banner nor thermo header within ``wait_s``), or
+    is a folder.
     ``interval``: seconds between lines when ``out`` is not a terminal (default 30; on a
     terminal the line is rewritten every ``poll`` seconds)."""
     out = out or sys.stdout
@@ -207,12 +208,16 @@ def watch(log, pid: int | None = None, interval: float | None = None, poll: floa
         print(f"ERROR: {follower.path} is a folder: give its log.lammps", file=sys.stderr)
         return 2
     t_start = clock()
+    last_growth = t_start        # when the log last grew: a log that stopped before a thermo row is given up
     last_print = None
     try:
         while True:
             gone = pid is not None and not _alive(pid)     # before reading: catch its last lines
             now = clock()
-            for line in follower.new_lines():
+            lines = follower.new_lines()
+            if lines:
+                last_growth = now
+            for line in lines:
                 if state.feed(line) and "progress" in state.values:
                     rate.add(now, state.values["progress"])
             ended = state.error is not None or gone or (pid is None and state.cycle_done)
@@ -225,9 +230,9 @@ def watch(log, pid: int | None = None, interval: float | None = None, poll: floa
                         print(f"ERROR: {follower.path} is not a LIGGGHTS log: no LIGGGHTS/LAMMPS banner nor thermo "
                               f"header in it after {wait_s:g} s", file=sys.stderr)
                         return 2
-                    if pid is None:     # without a process to follow, a log that never starts is the end
-                        print(f"ERROR: {follower.path} has no thermo row after {wait_s:g} s (a run that never "
-                              "started? give --pid to follow a run that is still setting up)", file=sys.stderr)
+                    if pid is None and now - last_growth > wait_s:   # no process to follow: a dead log
+                        print(f"ERROR: {follower.path} has no thermo row and has not grown for {wait_s:g} s (a run "
+                              "that stopped before its first thermo row?)", file=sys.stderr)
                         return 2
                 time.sleep(poll)
                 continue
