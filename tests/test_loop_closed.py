@@ -29,9 +29,9 @@ def test_loop_paper_case_mixed_pair(tmp_path):
     """The paper's case: the mixed pair NiAl-Al2O3 (dH_gb_12, delta*D0gb_12) and the green density
     calibrated on the cycle's 1400 C curve predict its 1350 and 1300 C curves (30 MPa, 30 min)."""
     import pandas as pd
-    out = tmp_path / "paper"
+    out = tmp_path / "paper"         # 40 evaluations stop the fit short: no result (exit 1); 100 converge
     assert cli(["loop", str(REPO / "examples/measured/nial_al2o3_paper/dataset.toml"), "--out", str(out),
-                "--fit", "1400C", "--validate", "1350C,1300C", "--max-nfev", "40", "--max-effects", "1",
+                "--fit", "1400C", "--validate", "1350C,1300C", "--max-nfev", "100", "--max-effects", "1",
                 "--dem-confirm", "0"]) == 0
     text = (out / "report.md").read_text()
     assert "dH_gb_12" in text and "log10_dD0_ref_12" in text and "die_friction" in text   # pressed: Janssen tried
