@@ -297,3 +297,31 @@ def test_every_path_is_checked_before_any_work(tmp_path, no_work, data):
     assert code == 2 and len(lines) == 1 and lines[0].startswith("ERROR: "), (name, argv, code, lines)
     assert argv[index] in lines[0], lines[0]
     assert not (tmp_path / "out").exists()
+
+
+@SETTINGS
+@given(kind=st.sampled_from(["binary", "bom", "empty", "folder", "text", "cut"]), junk=st.binary(max_size=64),
+       which=st.sampled_from(["material", "dataset"]))
+def test_toml_files_that_are_not_what_they_should_be(kind, junk, which):
+    """a material table or dataset description that is binary, empty, a folder, cut off or other
+    text: one line naming the file; a byte-order mark before a valid file is no problem"""
+    source = NIAL if which == "material" else ALUMINA_DS / "dataset.toml"
+    load = materials.load if which == "material" else load_dataset
+    with tempfile.TemporaryDirectory() as d:
+        path = Path(d) / "f.toml"
+        text = source.read_bytes().replace(b"../../materials/", (REPO / "examples/materials").as_posix().encode() + b"/")
+        if which == "dataset":
+            for csv in ALUMINA_DS.glob("*.csv"):
+                shutil.copy(csv, d)
+        data = {"binary": junk + b"\xff\x00", "bom": b"\xef\xbb\xbf" + text, "empty": b"", "text": junk.hex().encode(),
+                "cut": text[:len(junk) * 40]}.get(kind)
+        if kind == "folder":
+            path.mkdir()
+        else:
+            path.write_bytes(data)
+        try:
+            load(path)
+        except ValueError as exc:
+            _one_line(str(exc), str(path))
+            return
+        assert kind in ("bom", "cut"), kind

@@ -12,7 +12,6 @@ takes the keys a section leaves out from another table. The format: docs/materia
 from __future__ import annotations
 
 import re
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import get_args
@@ -152,12 +151,7 @@ def _validate(path, section: str, model, table) -> dict:
 
 
 def _read(path: Path) -> dict:
-    try:
-        return tomllib.loads(path.read_text())
-    except OSError as exc:
-        raise ValueError(f"{path}: cannot read the material table ({exc.strerror or exc})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"{path}: not valid TOML: {exc}") from None
+    return schema.read_toml(path, "material table")
 
 
 def _resolve_from(path: Path, data: dict, seen: tuple) -> dict:

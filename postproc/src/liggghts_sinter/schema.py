@@ -284,6 +284,29 @@ def column_values(path, column: str, texts, spec: Num) -> np.ndarray:
     return out
 
 
+# --- TOML files ---------------------------------------------------------------------------------
+def read_toml(path, what: str) -> dict:
+    """A TOML file the user wrote (a UTF-8 byte-order mark dropped); ValueError naming the file for
+    a folder, a missing, unreadable, binary or invalid file."""
+    import tomllib
+    from pathlib import Path
+    path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"{path}: is a folder; give the {what} (a .toml file)")
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise ValueError(f"{path}: cannot read the {what} ({exc.strerror or exc})") from None
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        raise ValueError(f"{path}: not a text file (binary or not UTF-8): give the {what}") from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"{path}: not valid TOML: {exc}") from None
+
+
 # --- messages ----------------------------------------------------------------------------------
 def show(value) -> str:
     """A value as the user typed it (floats shortest, texts quoted)."""

@@ -9,7 +9,6 @@ meaning are also :data:`DATASET_KEYS` and :data:`CURVE_KEYS`); the choices: A75.
 """
 from __future__ import annotations
 
-import tomllib
 from typing import get_args
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -150,15 +149,7 @@ def _meanings(keys: dict) -> dict:
 def load_dataset(path) -> Dataset:
     """Read and check a dataset description and every curve it names (``ValueError`` / ReadError)."""
     path = Path(path)
-    if path.is_dir():
-        raise ValueError(f"{path}: is a folder; give the dataset description file (e.g. {path / 'dataset.toml'})")
-    try:
-        with open(path, "rb") as f:
-            doc = tomllib.load(f)
-    except OSError as exc:
-        raise ValueError(f"{path}: cannot read dataset description: {exc.strerror}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"{path}: not valid TOML: {exc}") from None
+    doc = schema.read_toml(path, "dataset description")
     extra = [k for k in doc if k not in ("dataset", "curve")]
     if extra or "dataset" not in doc or "curve" not in doc:
         raise ValueError(f"{path}: needs a [dataset] table and [[curve]] entries"
