@@ -51,8 +51,6 @@ def _list(item: _Range):
     return parse
 
 
-_floats = _list(_Range())
-_ints = _list(_Range(integer=True))
 _COUNT = _Range(1, integer=True)            # counts >= 1
 _STEP = _Range(0, integer=True)             # dump steps
 

@@ -79,7 +79,8 @@ class Num:
         if self.integer and x != int(x) and self.ok(round(x)):
             return f"must be a whole number {self.expected}{what}"
         slip = next((u for f, u in self.hints if self.ok(x * f)), None)
-        return f"is outside {self.expected[3:] if self.expected.startswith('in ') else self.expected}{what}" + \
+        bound = self.expected
+        return (f"is outside {bound[3:]}" if bound.startswith("in ") else f"must be {bound}") + what + \
             (f": a value in {slip}?" if slip else "")
 
     def check(self, value):
