@@ -153,6 +153,7 @@ def _size_file(text: str) -> tuple[int, str]:
 
 SCALE = _Range(0, 100, lo_open=True)     # fraction of Table 1's counts: 100 = ~5e5 particles
 PHI = _Range(0, 0.9, lo_open=True)       # packing fractions: no sphere packing is denser than 0.9
+NCELL = 3                                # sub-cells per edge of the uniformity check
 
 
 def _generate_arguments(p: argparse.ArgumentParser) -> None:
@@ -196,8 +197,10 @@ def _generate_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--liggghts", type=_binary, metavar="PATH",
                    help="LIGGGHTS binary (default: env LIGGGHTS_BIN, else liggghts on PATH)")
     p.add_argument("--np", type=_Range(1, 1024, integer=True), default=1, help="MPI ranks for LIGGGHTS")
-    p.add_argument("--ncell", type=_Range(1, 20, integer=True), default=3, help="sub-cells per edge for the uniformity check")
-    p.add_argument("--contact-gap", type=_Range(0, 1), default=0.01,
+    p.add_argument("--ncell", type=_Range(1, 20, integer=True), default=NCELL,
+                   help=f"sub-cells per edge for the uniformity check (default {NCELL})")
+    from .specimen.packing import CONTACT_GAP
+    p.add_argument("--contact-gap", type=_Range(0, 1), default=CONTACT_GAP,
                    help="contacts for the fabric: gap < this x (ri + rj) (0: overlapping pairs only)")
     p.add_argument("--phases", type=_list(_Range(1, 9, integer=True)), metavar="TYPES",
                    help="phases to include, by type of the table, e.g. 1,2 (default: every Table 1 phase of the "
@@ -216,9 +219,14 @@ def _generate(args) -> int:
             raise ValueError("--phi-start applies with --dense, --dilute or --packer force-biased only")
         if args.jam_pressure is not None and not args.dense:
             raise ValueError("--jam-pressure applies with --dense only")
-        if not args.compact and (args.dense or args.dilute or args.liggghts or args.np > 1):
-            raise ValueError("--no-compact makes the loose packing only: --dense, --dilute, --liggghts and --np "
-                             "need the compaction")
+        if not args.compact:
+            from .specimen.packing import CONTACT_GAP
+            given = [opt for opt, on in (("--dense", args.dense), ("--dilute", args.dilute), ("--liggghts", args.liggghts),
+                                         ("--np", args.np != 1), ("--ncell", args.ncell != NCELL),
+                                         ("--contact-gap", args.contact_gap != CONTACT_GAP),
+                                         ("--packer", args.packer != "liggghts")) if on]
+            if given:
+                raise ValueError(f"--no-compact makes the loose packing only: {', '.join(given)} need the compaction")
         args.phi_start = DENSE_PHI_START if args.phi_start is None else args.phi_start
         args.jam_pressure = JAM_PRESSURE if args.jam_pressure is None else args.jam_pressure
         table1 = specimen.table1_phases(materials.load(args.materials))
@@ -562,8 +570,16 @@ def _loop(args) -> int:
             twice = sorted({n for n in names or [] if names.count(n) > 1})
             if twice:
                 raise ValueError(f"{opt} names {', '.join(twice)} more than once")
-        if args.dem_confirm == 0 and (args.liggghts or args.dem_jobs != 2):
-            raise ValueError("--liggghts and --dem-jobs apply to the DEM stage, which --dem-confirm 0 leaves out")
+        if args.dem_confirm == 0:
+            from .loop.confirm import DEM_ADAPT_RATE, DEM_ITERATIONS, DEM_REFITS, DEM_SEEDS, DEM_TIME_SCALE
+            given = [opt for opt, value, default in (
+                ("--liggghts", args.liggghts, None), ("--dem-jobs", args.dem_jobs, 2),
+                ("--dem-time-scale", args.dem_time_scale, DEM_TIME_SCALE), ("--dem-adapt", args.dem_adapt, DEM_ADAPT_RATE),
+                ("--dem-iterations", args.dem_iterations, DEM_ITERATIONS), ("--dem-refit", args.dem_refit, DEM_REFITS),
+                ("--dem-seeds", args.dem_seeds, DEM_SEEDS)) if value != default]
+            if given:
+                raise ValueError(f"{', '.join(given)} {'applies' if len(given) == 1 else 'apply'} to the DEM stage, which "
+                                 "--dem-confirm 0 leaves out")
         Path(args.out).mkdir(parents=True, exist_ok=True)    # checked writable at parse time
         ds = load_dataset(args.dataset)
         if args.dem_confirm > 0:                     # before the search: the DEM stage needs the binary
