@@ -90,6 +90,8 @@ CASES = {
                               ["10 C/min both fitted (--fit) and held out (--validate)"]),
     "loop-fit-ambiguous-rate": (lambda p: loop(three_at_20(p), p, "--fit", "20", *QUICK),
                                 ["3 curves have the rate 20 K/min", "name the curve by its label"]),
+    "loop-validate-blocks-ignored": (lambda p: loop(dataset(p), p, "--fit", "5,10,20", "--validate-blocks", "2", *QUICK),
+                                     ["--validate-blocks applies with fewer than three fitted curves; 3 are fitted"]),
     "loop-fit-twice": (lambda p: loop(dataset(p), p, "--fit", "5,5", *QUICK), ["--fit names 5 more than once"]),
     "loop-max-effects-negative": (lambda p: loop(dataset(p), p, "--max-effects", "-1", "--dem-confirm", "0"),
                                   ["argument --max-effects: -1 is outside"]),

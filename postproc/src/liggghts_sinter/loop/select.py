@@ -255,6 +255,9 @@ def run_loop(dataset, fit=None, validate=None, params=None, effects="all", max_e
         val = [c for c in curves if c not in fit_curves]
     if not fit_curves:
         raise ValueError(f"{dataset.path}: no curve left to fit")
+    if blocks is not None and len(fit_curves) >= 3:     # the gate holds out whole curves then: blocks unused
+        raise ValueError(f"--validate-blocks applies with fewer than three fitted curves; {len(fit_curves)} are fitted, "
+                         "and each of them is held out in turn")
     few = [f"{c.label!r} ({len(c.data)})" for c in fit_curves + val if len(c.data) < MIN_POINTS]
     if few:
         raise ValueError(f"{dataset.path}: curve(s) {', '.join(few)} have fewer than {MIN_POINTS} points: too few to "
