@@ -208,7 +208,7 @@ def _base_argv(name: str, tmp: Path) -> list:
     out = ["--out", str(tmp / "out")]
     return {"generate": [*out, "--materials", str(NIAL)], "pair": [str(run)], "sizes": [str(tmp / "f.csv")],
             "materials": [str(NIAL), "--out", str(tmp / "m.in")], "report": [str(run), *out],
-            "fig": [str(run), "fig12a", *out], "compare": [str(run), *out], "vtk": [str(run), "--all", *out],
+            "fig": [str(run), "fig12a", *out], "compare": [str(run), "--measured", str(tmp / "f.csv"), *out], "vtk": [str(run), "--all", *out],
             "watch": [str(tmp / "log.lammps")], "loop": [str(ALUMINA_DS / "dataset.toml"), *out]}[name]
 
 
@@ -273,7 +273,7 @@ def test_options_cover_every_subcommand():
 PATH_ARGS = {   # subcommand -> (index of the path argument in its base argv, what it must be)
     "generate": [(1, "folder out")], "pair": [(0, "folder in")], "sizes": [(0, "file in")],
     "materials": [(0, "file in"), (2, "file out")], "report": [(0, "folder in"), (2, "folder out")],
-    "fig": [(0, "folder in"), (3, "folder out")], "compare": [(0, "folder in"), (2, "folder out")],
+    "fig": [(0, "folder in"), (3, "folder out")], "compare": [(0, "folder in"), (2, "file in"), (4, "folder out")],
     "vtk": [(0, "folder in"), (3, "folder out")], "watch": [(0, "log")], "loop": [(0, "file in"), (2, "folder out")],
 }
 

@@ -416,11 +416,19 @@ def _fig(args) -> int:
     return _print_written(written)
 
 
+def _measured_item(text: str) -> str:
+    """An argparse type: ``[RUN_NO=]CSV`` with the CSV an existing file (absolute)."""
+    no, sep, path = text.partition("=")
+    if sep and no.isdigit():
+        return f"{no}={_in_file('measured CSV')(path)}"
+    return _in_file("measured CSV")(text)
+
+
 def _compare_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("runs", type=_in_dir("cycle run"), nargs="+", metavar="RUN", help="cycle run folders")
     p.add_argument("--labels", nargs="+", help="legend label of each run (default: folder names)")
     p.add_argument("--out", type=_out_dir, required=True, help="output folder (fig09a_density, fig09b_rate, fig10_sintering)")
-    p.add_argument("--measured", action="append", default=[], metavar="[RUN_NO=]CSV",
+    p.add_argument("--measured", type=_measured_item, action="append", default=[], metavar="[RUN_NO=]CSV",
                    help="measured points for Fig. 10: the i-th option goes with the i-th run, or "
                         "RUN_NO=CSV (1-based) names the run; repeatable")
     p.add_argument("--heating-rate", type=RATE, action="append", default=[], metavar="DEGC_PER_MIN",
