@@ -27,6 +27,8 @@ def test_material_keys_take_the_plugin_ranges():
         assert (spec.lo, spec.hi, spec.lo_open, spec.hi_open) == (c.lo, c.hi, c.lo_open, False), key
         assert spec.ok(c.hi) and not spec.ok(c.hi * 1.0001) and spec.ok(c.lo) != c.lo_open, key
     assert set(materials.SINTER_KEYS) | set(materials.TYPE_KEYS) | {"id", "kind"} == set(schema.ParticleType.model_fields)
+    floor, c = _spec(schema.MaterialSintering, "neck_floor"), by_prop["sinterNeckFloor"]
+    assert (floor.lo, floor.hi, floor.lo_open) == (c.lo, c.hi, c.lo_open)
 
 
 def test_dataset_keys_are_the_schema_fields():

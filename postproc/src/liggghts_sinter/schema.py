@@ -116,10 +116,10 @@ MAX_TYPES = 9           # atom types: the include's pair variables are KEY_IJ, o
 TYPE_ID = Num(1, MAX_TYPES, integer=True)
 
 # --- shared quantities ---------------------------------------------------------------------------
-TEMPERATURE_C = Num(-ZERO_C_K, MAX_TEMPERATURE_C, lo_open=True, unit="degC", hints=((1 / 1e3, "mK"),))
+TEMPERATURE_C = Num(-ZERO_C_K, MAX_TEMPERATURE_C, lo_open=True, unit="degC")
 RELATIVE_DENSITY = Num(0, 1, lo_open=True, unit="", meaning="a relative density", hints=((1e-2, "percent"),))
 DIAMETER_UM = Num(1e-3, 1e4, unit="um", hints=((1e6, "m"), (1e-3, "nm")))
-PRESSURE_MPA = Num(0, MAX_PRESSURE_MPA, unit="MPa", hints=((1e-6, "Pa"), (1e3, "GPa")))
+PRESSURE_MPA = Num(0, MAX_PRESSURE_MPA, unit="MPa", hints=((1e-6, "Pa"),))
 RATE_K_PER_MIN = Num(0, 1e4, lo_open=True, unit="K/min", hints=((60, "K/s"),))
 
 
@@ -127,7 +127,7 @@ RATE_K_PER_MIN = Num(0, 1e4, lo_open=True, unit="K/min", hints=((60, "K/s"),))
 class MaterialSintering(BaseModel):
     model_config = _STRICT
     mixing: Literal["arithmetic", "none"]
-    neck_floor: num(0, 1, lo_open=True, meaning="smallest neck a/r_min (A1)")
+    neck_floor: _field(Num.pair_constant("sinterNeckFloor", "-", "smallest neck a/r_min (A1)"))
 
 
 class MaterialContact(BaseModel):
