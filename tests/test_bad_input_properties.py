@@ -325,3 +325,25 @@ def test_toml_files_that_are_not_what_they_should_be(kind, junk, which):
             _one_line(str(exc), str(path))
             return
         assert kind in ("bom", "cut"), kind
+
+
+@st.composite
+def dilatometer_files(draw):
+    return _csv(draw, ["time_s", "temperature_C", "dL_um"], ["60", "1010", "-1.5"])
+
+
+@SETTINGS
+@given(data=dilatometer_files(), L0=st.one_of(st.just(12.0), FACTORS.map(lambda f: 12.0 * f)))
+def test_dilatometer_reader(data, L0):
+    """a raw dilatometer record (its own reader: instruments export ';' and tabs too) and its L0"""
+    from liggghts_sinter.readers.dilatometer import read_dilatometer
+    with tempfile.TemporaryDirectory() as d:
+        path = Path(d) / "dil.csv"
+        path.write_bytes(data)
+        try:
+            df = read_dilatometer(path, L0, 0.6)
+        except ReadError as exc:
+            _one_line(str(exc), str(path))
+            return
+        assert np.isfinite(df[["time_s", "temperature_C", "relative_density"]].to_numpy()).all()
+        _check_values(df, {"relative_density": schema.RELATIVE_DENSITY})
