@@ -31,7 +31,7 @@ def write(path, text):
     (HEADER + "0,1000,0.6\n60,1010,0\n", 3, "outside (0, 1]"),
     (HEADER + "0,1000,0.6\n60,1010,0.61\n60,1020,0.62\n", 4, "does not increase"),
     (HEADER + "0,1000,0.6\n60,,0.61\n", 3, "temperature_C is not a number"),
-    ("temperature_C,relative_density,pressure_MPa\n1000,0.6,-1\n", 2, "negative"),
+    ("temperature_C,relative_density,pressure_MPa\n1000,0.6,-1\n", 2, "pressure_MPa -1 is outside [0, 10000] MPa"),
     ("temperature_C,relative_density\n", 2, "no rows"),
 ])
 def test_bad_measured_csv_names_file_and_line(tmp_path, text, line, words):
@@ -67,8 +67,8 @@ def test_dataset_times_from_the_ramp(tmp_path):
     ("temperature_C,relative_density\n1000,0.6\n990,0.7\n", {"T_start_C": 980.0}, "m.csv, line 3: temperature_C does not increase"),
     (HEADER + "0,1000,0.6\n900,1090,0.7\n", {}, "m.csv, line 3: time_s 900 is outside the program"),
     (HEADER + "0,1000,0.6\n60,1050,0.7\n", {}, "m.csv, line 3: temperature_C 1050 at time_s 60 differs from the program"),
-    ("temperature_C,relative_density\n1000,0.6\n", {"rate_K_per_min": 0.0}, "rate_K_per_min = 0.0 must be in (0, 1e4] K/min"),
-    ("temperature_C,relative_density\n1000,0.6\n", {"colour": '"red"'}, "unknown key(s) colour"),
+    ("temperature_C,relative_density\n1000,0.6\n", {"rate_K_per_min": 0.0}, "rate_K_per_min = 0.0 is outside (0, 10000] K/min"),
+    ("temperature_C,relative_density\n1000,0.6\n", {"colour": '"red"'}, "unknown key 'colour'"),
 ])
 def test_bad_dataset_stops_with_one_error(tmp_path, capsys, csv, curve, words):
     write(tmp_path / "m.csv", csv)
@@ -191,13 +191,13 @@ def test_loop_without_a_liggghts_binary_stops_before_the_search(tmp_path, capsys
     assert not (tmp_path / "o" / "report.md").exists()
 
 
-@pytest.mark.parametrize("args, words", [(["--dem-confirm", "-0.1"], "--dem-confirm must be >= 0"),
-                                         (["--dem-jobs", "0"], "--dem-jobs must be >= 1"),
-                                         (["--dem-iterations", "0"], "--dem-iterations must be >= 1"),
-                                         (["--dem-refit", "-1"], "--dem-refit must be >= 0"),
-                                         (["--dem-seeds", "0"], "--dem-seeds must be >= 1"),
-                                         (["--dem-adapt", "-0.4"], "--dem-adapt must be >= 0"),
-                                         (["--dem-time-scale", "0"], "--dem-time-scale must be > 0")])
+@pytest.mark.parametrize("args, words", [(["--dem-confirm", "-0.1"], "argument --dem-confirm: -0.1 is outside"),
+                                         (["--dem-jobs", "0"], "argument --dem-jobs: 0 is outside"),
+                                         (["--dem-iterations", "0"], "argument --dem-iterations: 0 is outside"),
+                                         (["--dem-refit", "-1"], "argument --dem-refit: -1 is outside"),
+                                         (["--dem-seeds", "0"], "argument --dem-seeds: 0 is outside"),
+                                         (["--dem-adapt", "-0.4"], "argument --dem-adapt: -0.4 is outside"),
+                                         (["--dem-time-scale", "0"], "argument --dem-time-scale: 0 is outside")])
 def test_loop_dem_options_out_of_range(tmp_path, capsys, args, words):
     assert cli(["loop", str(ALUMINA_DS), "--out", str(tmp_path / "o")] + args) == 2
     err = capsys.readouterr().err.strip().splitlines()
