@@ -13,6 +13,7 @@ Also `bench/run.py --packing`. Results: bench/results/packing.json.
 from __future__ import annotations
 
 import argparse
+import datetime
 import json
 import os
 import signal
@@ -120,7 +121,9 @@ def rho_after_loading(folder: Path, binary: Path, nprocs: int) -> float:
 def compare(work: Path, binary: Path, nprocs: int, seed: int = 1, loading: bool = True,
             reuse: bool = False) -> tuple[dict, list]:
     """Both packers into work/PACKER: their statistics, and the rows of the printed table."""
-    res = {"seed": seed, "np": nprocs, "packers": {}}
+    res = {"date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="minutes"),
+           "command": "python3 bench/packing.py" + (" --reuse" if reuse else "") + ("" if loading else " --no-loading"),
+           "seed": seed, "np": nprocs, "packers": {}}
     for packer in PACKERS:
         folder = work / packer
         print(f"packing: generate --dense --packer {packer} ...", flush=True)

@@ -1,4 +1,6 @@
+import fcntl
 import sys
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -20,3 +22,35 @@ def material_includes(tmp_path_factory):
 def pytest_configure(config):
     config.addinivalue_line("markers", "slow: long LIGGGHTS runs (still run in CI when time allows)")
     config.addinivalue_line("markers", "mpi: needs mpirun with 2 ranks")
+
+
+# Under pytest-xdist (./run-tests.sh) the workers share the machine's cores: a test that runs
+# LIGGGHTS on several MPI ranks holds the cores alone (an exclusive lock), the others share them
+# (a shared lock). Ranks that wait for a rank descheduled by another worker slow a run many times.
+MULTI_RANK_FIXTURES = {"rank_runs"}      # module fixtures that run LIGGGHTS on 2 and 4 ranks
+
+
+def multi_rank(item) -> bool:
+    """The test (its setup included) runs LIGGGHTS on more than one rank."""
+    if item.get_closest_marker("mpi"):
+        return True
+    params = getattr(getattr(item, "callspec", None), "params", {})
+    ranks = [params.get("nprocs")] + [getattr(v, "nprocs", None) for v in params.values()]
+    if any(isinstance(n, int) and not isinstance(n, bool) and n > 1 for n in ranks):
+        return True
+    return bool(MULTI_RANK_FIXTURES & set(getattr(item, "fixturenames", ())))
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_protocol(item, nextitem):
+    workerinput = getattr(item.config, "workerinput", None)
+    if workerinput is None:
+        yield
+        return
+    path = Path(tempfile.gettempdir()) / f"liggghts-sinter-tests-{workerinput['testrunuid']}.lock"
+    with open(path, "a") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX if multi_rank(item) else fcntl.LOCK_SH)
+        try:
+            yield
+        finally:
+            fcntl.flock(lock, fcntl.LOCK_UN)
