@@ -97,7 +97,7 @@ def test_size_file_input(tmp_path):
     sub = sp.generate_sizes(phases, scale=0.5, seed=2)
     d2 = sub[sub.type == 2].diameter_um.to_numpy()
     assert len(d2) == 150 and set(d2) <= set(measured) and len(set(d2)) == 150
-    with pytest.raises(ValueError, match="one positive diameter"):
+    with pytest.raises(ValueError, match=r"bad.txt, line 2: diameter_um -2.0 is outside \[0.001, 10000\] um"):
         (tmp_path / "bad.txt").write_text("1.0\n-2.0\n")
         liggghts_sinter.readers.read_diameters(tmp_path / "bad.txt")
 
