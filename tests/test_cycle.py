@@ -286,7 +286,10 @@ def test_report_figures_and_vtk_on_the_real_cycle(cycle, tmp_path):
     f12 = pd.read_csv(rep / "fig12b_coordination.csv")
     np.testing.assert_allclose(f12.coord_all, table.coord_all[table.stage <= 3])
     series = cyc.thermo_series(cyc.read_cycle_thermo(out))
-    np.testing.assert_allclose(pd.read_csv(rep / "fig08_density.csv").rho_rel, series.rho_rel)
+    f8 = pd.read_csv(rep / "fig08_density.csv")
+    np.testing.assert_allclose(f8[f8.solid_fraction.isna()].rho_rel, series.rho_rel)
+    solid = f8[f8.solid_fraction.notna()]       # the union of the spheres: below Eq. (15), never above 1
+    assert len(solid) > 1 and (solid.solid_fraction < 1).all()
     key = (rep / "report.md").read_text()
     assert "ρ_rel after loading" in key and "Residual stress per phase" in key
     # thermo contact census (compute sinter/contacts) against the contact dump at the last snapshot

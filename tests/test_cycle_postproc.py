@@ -397,3 +397,19 @@ def test_network_figure_of_a_pure_powder(run, tmp_path):
     assert len(net) > 0 and set(net.pair_type) == {"NiAl-NiAl"}
     cf.plot_network(net, tmp_path / "net.png")
     assert (tmp_path / "net.png").stat().st_size > 5000
+
+
+def test_density_table_places_the_solid_fraction_by_step(tmp_path):
+    s = pd.DataFrame({"step": [0, 100, 200], "stage": [1, 2, 3], "time_min": [0.0, 1.0, 3.0],
+                      "rho_rel": [0.7, 0.8, 1.01], "T_C": [20.0, 120.0, 220.0]})
+    solid = pd.DataFrame({"step": [0, 150, 200], "solid_fraction": [0.7, 0.79, 0.9],
+                          "solid_fraction_err": [1e-3, 1e-3, 1e-3]})
+    table = cf.density_table(s, label="x", solid=solid)
+    assert table.columns.tolist() == cf.DENSITY_COLUMNS
+    sf = table[table.series == cf.solid_fraction_series_label("x")]
+    # step 150 is between the thermo rows: time and T interpolated, the stage of the row before
+    assert sf.time_min.tolist() == [0.0, 2.0, 3.0] and sf.T_C.tolist() == [20.0, 170.0, 220.0]
+    assert sf.stage.tolist() == [1, 2, 3] and sf.rho_rel.isna().all()
+    assert table[table.series == "x"].solid_fraction.isna().all()
+    csv, png = write_figure(table, tmp_path, "fig08", cf.plot_density)
+    assert png.stat().st_size > 5000

@@ -140,3 +140,32 @@ def test_cli_errors(run, tmp_path, capsys):
     (bad / "log.lammps").write_text(patch((bad / "log.lammps").read_text(), "v_rho_rel", "v_rho"))
     assert cli(["report", str(bad), "--out", str(tmp_path / "f")]) == 2
     assert "missing thermo column(s) rho_rel" in capsys.readouterr().err
+
+
+def test_fig08_has_the_solid_fraction_of_the_snapshots(run, report):
+    from liggghts_sinter.compute.solid_fraction import union_volume_fraction
+    from liggghts_sinter.plotting.cycle_figures import DENSITY_COLUMNS
+    from liggghts_sinter.readers.dump import read_dump
+    f8 = pd.read_csv(report / "fig08_density.csv")
+    assert f8.columns.tolist() == DENSITY_COLUMNS
+    sf = f8[f8.series == "run (solid fraction)"]
+    frames = list(read_dump(run / cycle.PARTICLES))
+    assert len(sf) == len(frames) and sf.rho_rel.isna().all()
+    assert f8[f8.series != "run (solid fraction)"].solid_fraction.isna().all()
+    for (step, box, atoms), (_, row) in zip(frames, sf.iterrows()):
+        est = union_volume_fraction(atoms[["x", "y", "z"]].to_numpy(), atoms.radius.to_numpy(), box)
+        assert row.solid_fraction == pytest.approx(est.fraction) and row.solid_fraction_err == pytest.approx(est.stderr)
+        # the union never exceeds Eq. (15)'s sum of the sphere volumes
+        lengths = [box[a + "hi"] - box[a + "lo"] for a in "xyz"]
+        assert row.solid_fraction <= (4 / 3 * np.pi * atoms.radius ** 3).sum() / np.prod(lengths) + 4 * row.solid_fraction_err
+    series = CycleRun(run).series
+    assert np.allclose(sf.time_min, np.interp([f[0] for f in frames], series.step, series.time_min))
+
+
+def test_solid_fraction_snapshots_are_bounded(run, tmp_path):
+    # 7 snapshots, at most 3: the first, the middle and the last frame
+    assert CycleRun(run).solid_fractions(3).step.tolist() == [0, 2000, 5000]
+    assert CycleRun(run).solid_fractions(0).empty
+    from liggghts_sinter.report import write_single_figures
+    t = write_single_figures(CycleRun(run), tmp_path, ["fig08"], solid_fraction_snapshots=0)["fig08"][2]
+    assert t.solid_fraction.isna().all() and (t.series == "run").all()

@@ -126,7 +126,9 @@ def _histogram_attrs(t: pd.DataFrame) -> dict:
 FIGURES = {
     "fig03_specimen": (cf.plot_specimen, ["id", "type", "phase", "x_um", "y_um", "z_um", "radius_um", "in_section",
                                           "section_radius_um"], _specimen_attrs),
-    "fig08_density": (cf.plot_density, ["series", "stage", "time_min", "rho_rel", "rho_rel_err", "T_C"], _density_attrs),
+    # the solid fraction is optional: a CSV written before it was computed still draws
+    "fig08_density": (cf.plot_density, [c for c in cf.DENSITY_COLUMNS if not c.startswith("solid_fraction")],
+                      _density_attrs),
     "fig11_network": (cf.plot_network, ["id1", "id2", "pair_type", "state", "x1_um", "y1_um", "z1_um", "x2_um", "y2_um",
                                         "z2_um"], _network_attrs),
     "fig12a_contacts": (cf.plot_vs_density, ["step", "stage", "time_min", "rho_rel", "contacts_all"],

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import json
 import math
+import warnings
 from functools import cached_property
 from pathlib import Path
 
@@ -22,17 +23,21 @@ import pandas as pd
 
 from . import cycle
 from .compute import micromechanics as mm
+from .compute import solid_fraction as sf
 from .compute import statistics as stats
 from .plotting import cycle_figures as cf
 from .plotting.common import write_figure
+from .readers.dump import frame_index, read_dump_frame
 from .readers.measured import DEFAULT_MEASURED_ERR, read_measured
 
 __all__ = ["CycleRun", "SINGLE_FIGURES", "write_single_figures", "key_numbers", "write_report", "key_summary", "measured_for_runs",
-           "write_compare", "DENSIFICATION_THRESHOLD", "NECK_TARGETS"]
+           "write_compare", "DENSIFICATION_THRESHOLD", "NECK_TARGETS",
+           "SOLID_FRACTION_SNAPSHOTS"]
 
 CONTACT_RISE = 0.10     # relative rise of a pair type's contact count (activation per pair)
 DENSIFICATION_THRESHOLD = 0.002
 NECK_TARGETS = (0.75, 0.87, 0.995)
+SOLID_FRACTION_SNAPSHOTS = 24   # Fig. 8: at most this many snapshots get a solid fraction (~0.3 s each)
 
 
 class CycleRun:
@@ -78,6 +83,23 @@ class CycleRun:
         if missing:
             self._snapshot_cache.update(cycle.read_snapshots(self.path, missing))
 
+    def solid_fractions(self, n_max: int = SOLID_FRACTION_SNAPSHOTS, **kw) -> pd.DataFrame:
+        """Solid fraction (:func:`liggghts_sinter.compute.solid_fraction.union_volume_fraction`, ``kw``
+        passed on) of at most ``n_max`` particles.dump snapshots, evenly spread over the frames and
+        always with the first and the last: columns step, solid_fraction, solid_fraction_err."""
+        path = cycle.run_file(self.path, cycle.PARTICLES)
+        n = len(frame_index(path))
+        ks = np.unique(np.linspace(0, n - 1, min(int(n_max), n)).round().astype(int)) if n and n_max > 0 else []
+        rows = []
+        for k in ks:
+            frame = read_dump_frame(path, int(k))
+            if frame is None:           # a frame cut short at the end of a running job
+                continue
+            step, box, atoms = frame
+            est = sf.union_volume_fraction(atoms[["x", "y", "z"]].to_numpy(), atoms.radius.to_numpy(), box, **kw)
+            rows.append((int(step), est.fraction, est.stderr))
+        return pd.DataFrame(rows, columns=["step", "solid_fraction", "solid_fraction_err"])
+
     def heating_start(self) -> tuple[float, float | None]:
         """(process time [s], T [degC]) of the first thermo row of stage 2; (0, None) without heating."""
         h = self.thermo[self.thermo.stage == 2]       # all rows: the boundary row starts the heating
@@ -107,7 +129,15 @@ class CycleRun:
 # --- single-run figures ---------------------------------------------------------------------------
 
 def _fig08(r: CycleRun, o):
-    return cf.density_table(r.series, o.get("measured"), r.label, o.get("measured_label", "measured")), cf.plot_density
+    n = o.get("solid_fraction_snapshots", SOLID_FRACTION_SNAPSHOTS)
+    solid = None
+    if n:
+        try:
+            solid = r.solid_fractions(n)
+        except ValueError as exc:       # e.g. a triclinic box: the figure without it, and say so
+            warnings.warn(f"Fig. 8 without the solid fraction: {exc}", stacklevel=2)
+    return (cf.density_table(r.series, o.get("measured"), r.label, o.get("measured_label", "measured"), solid),
+            cf.plot_density)
 
 
 def _specimen_step(r: CycleRun, o):
@@ -174,7 +204,8 @@ SINGLE_FIGURES = {
 def write_single_figures(run: CycleRun, out, names=None, **options) -> dict[str, tuple[Path, Path, pd.DataFrame]]:
     """Write the figures ``names`` (keys of :data:`SINGLE_FIGURES`, default all) of ``run`` to
     ``out``: {name: (csv, png, table)}. ``options``: measured (a :func:`liggghts_sinter.readers.read_measured`
-    table for Fig. 8), measured_label, specimen_step (Fig. 3, default the first snapshot),
+    table for Fig. 8), measured_label, solid_fraction_snapshots (Fig. 8: at most this many snapshots
+    get the solid fraction, default :data:`SOLID_FRACTION_SNAPSHOTS`; 0: none), specimen_step (Fig. 3, default the first snapshot),
     network_step (Fig. 11, default the last snapshot of the hold), neck_targets (Fig. 14),
     vs_stages (stages of Fig. 12, 13, 15; default 1-3; None: all)."""
     names = list(SINGLE_FIGURES) if names is None else list(names)

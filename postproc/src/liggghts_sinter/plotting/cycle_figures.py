@@ -18,7 +18,8 @@ from ..readers import require_columns
 from .common import pyplot, save_figure
 
 __all__ = [
-    "PAIR_COLORS", "PHASE_COLORS", "pretty", "density_table", "plot_density",
+    "PAIR_COLORS", "PHASE_COLORS", "pretty", "DENSITY_COLUMNS", "solid_fraction_series_label", "density_table",
+    "plot_density",
     "density_runs_table", "plot_density_runs", "rate_table", "plot_rate",
     "sintering_table", "plot_sintering", "specimen_table", "plot_specimen", "network_table",
     "plot_network", "VS_DENSITY_STAGES", "vs_density_table", "plot_vs_density", "neck_histogram_table",
@@ -41,14 +42,29 @@ def _color(label, i=0):
 
 # --- Fig. 8: rho_rel(t) and temperature -------------------------------------------------------------
 
+#: the columns of the Fig. 8 table (and its CSV); solid_fraction(_err) only on the rows of the
+#: series ``"<label> (solid fraction)"``, NaN elsewhere
+DENSITY_COLUMNS = ["series", "stage", "time_min", "rho_rel", "rho_rel_err", "T_C", "solid_fraction",
+                   "solid_fraction_err"]
+
+
+def solid_fraction_series_label(label: str) -> str:
+    """The ``series`` of the solid-fraction rows of the Fig. 8 table of the run ``label``."""
+    return f"{label} (solid fraction)"
+
+
 def density_table(series: pd.DataFrame, measured: pd.DataFrame | None = None, label="simulation",
-                  measured_label="measured") -> pd.DataFrame:
-    """Fig. 8: long table with columns series (``label`` / ``measured_label``), stage, time_min,
-    rho_rel, rho_rel_err (measured only), T_C. ``series``: :func:`liggghts_sinter.cycle.thermo_series`."""
+                  measured_label="measured", solid: pd.DataFrame | None = None) -> pd.DataFrame:
+    """Fig. 8: long table of :data:`DENSITY_COLUMNS`: series (``label`` / ``measured_label`` /
+    :func:`solid_fraction_series_label`), stage, time_min, rho_rel (Eq. 15), rho_rel_err (measured
+    only), T_C, solid_fraction and its standard error (solid rows only). ``series``:
+    :func:`liggghts_sinter.cycle.thermo_series`; ``solid``: columns step, solid_fraction,
+    solid_fraction_err (snapshots; time, stage and T_C taken from the thermo rows by step)."""
     require_columns(series, ["time_min", "rho_rel", "T_C", "stage"], "thermo")
+    nan = np.nan
     sim = pd.DataFrame({"series": label, "stage": series.stage.to_numpy(),
                         "time_min": series.time_min.to_numpy(), "rho_rel": series.rho_rel.to_numpy(),
-                        "rho_rel_err": np.nan, "T_C": series.T_C.to_numpy()})
+                        "rho_rel_err": nan, "T_C": series.T_C.to_numpy()})
     parts = [sim]
     if measured is not None:
         parts.append(pd.DataFrame({"series": measured_label, "stage": -1,
@@ -56,18 +72,40 @@ def density_table(series: pd.DataFrame, measured: pd.DataFrame | None = None, la
                                    "rho_rel": measured.rho_rel.to_numpy(),
                                    "rho_rel_err": measured.rho_rel_err.to_numpy(),
                                    "T_C": measured.T_C.to_numpy()}))
-    table = pd.concat(parts, ignore_index=True)
+    if solid is not None and len(solid):
+        require_columns(series, ["step"], "thermo")
+        require_columns(solid, ["step", "solid_fraction", "solid_fraction_err"], "solid fraction")
+        steps = series.step.to_numpy(dtype=float)
+        at = solid.step.to_numpy(dtype=float)
+        # a dump step need not be a thermo step: time and T interpolated, the stage of the row before
+        row = np.clip(np.searchsorted(steps, at, side="right") - 1, 0, len(steps) - 1)
+        parts.append(pd.DataFrame({"series": solid_fraction_series_label(label),
+                                   "stage": series.stage.to_numpy()[row],
+                                   "time_min": np.interp(at, steps, series.time_min.to_numpy(dtype=float)),
+                                   "rho_rel": nan, "rho_rel_err": nan,
+                                   "T_C": np.interp(at, steps, series.T_C.to_numpy(dtype=float)),
+                                   "solid_fraction": solid.solid_fraction.to_numpy(dtype=float),
+                                   "solid_fraction_err": solid.solid_fraction_err.to_numpy(dtype=float)}))
+    table = pd.concat(parts, ignore_index=True).reindex(columns=DENSITY_COLUMNS)
     table.attrs.update(simulation=label, measured=measured_label if measured is not None else None)
     return table
 
 
 def plot_density(table: pd.DataFrame, path_png) -> None:
-    """Fig. 8: rho_rel vs time [min] (left axis) and the temperature program (right axis)."""
+    """Fig. 8: rho_rel (Eq. 15) and, if the table has it, the solid fraction (union of the spheres)
+    vs time [min] (left axis) and the temperature program (right axis)."""
     plt = pyplot()
     sim_label = table.attrs.get("simulation") or table.series.iloc[0]
     sim = table[table.series == sim_label]
     fig, ax = plt.subplots(figsize=(7.5, 4.6))
-    ax.plot(sim.time_min, sim.rho_rel, color="tab:blue", lw=1.8, label=f"{pretty(sim_label)}: relative density")
+    ax.plot(sim.time_min, sim.rho_rel, color="tab:blue", lw=1.8,
+            label=f"{pretty(sim_label)}: relative density, Eq. (15) (sum of sphere volumes)")
+    if "solid_fraction" in table:
+        sf = table[(table.series == solid_fraction_series_label(sim_label)) & table.solid_fraction.notna()]
+        if len(sf):
+            ax.errorbar(sf.time_min, sf.solid_fraction, yerr=sf.solid_fraction_err, fmt="s-", ms=3, lw=1.2,
+                        color="tab:red", capsize=2,
+                        label=f"{pretty(sim_label)}: solid fraction (union of the spheres, Monte-Carlo)")
     meas_label = table.attrs.get("measured")
     if meas_label:
         m = table[table.series == meas_label]
@@ -80,7 +118,7 @@ def plot_density(table: pd.DataFrame, path_png) -> None:
     ax2.set_ylabel("temperature T [°C]")
     h1, l1 = ax.get_legend_handles_labels()
     h2, l2 = ax2.get_legend_handles_labels()
-    ax.legend(h1 + h2, l1 + l2, loc="best")
+    ax.legend(h1 + h2, l1 + l2, loc="best", fontsize="small")
     ax.set_title("Evolution of the relative density (Fig. 8)")
     ax.grid(alpha=0.3)
     save_figure(fig, path_png)
