@@ -8,7 +8,7 @@ cycle's rho_rel after its loading to 30 MPa (in.cycle run to the first row of st
 
     python3 bench/packing.py [--np 2] [--seed 1] [--work build/bench_packing] [--no-loading] [--reuse]
 
-Also `bench/run.py --packing`. Results: bench/results/packing.json.
+Results: bench/results/packing.json (rendered in docs/performance.md).
 """
 from __future__ import annotations
 

@@ -19,6 +19,7 @@ bench/results/latest.json.
   4. size: 1, 4, 20 replicas of the full specimen (4952, 19 808, 99 040 particles) on np ranks:
      cost per particle-step against the smallest (goal <= 1.2x), memory per particle (peak RSS).
 The specimen (generate --scale 1 --seed 1, then bench/in.press) is built once into --work.
+The two packers of the dense specimen side by side: bench/packing.py.
 """
 from __future__ import annotations
 
