@@ -20,6 +20,8 @@ ROWS = [
     ("rho_rel after loading (30 MPa, 20 C)", "~0.75", ["rho_after_loading"], "{:.4f}"),
     ("rho_rel after sintering (end of the hold), Eq. (15)", "~0.995", ["rho_after_sintering"], "{:.4f}"),
     ("rho_rel at the end (cooled, ejected), Eq. (15)", "-", ["rho_final"], "{:.4f}"),
+    ("solid fraction after sintering (union of the spheres)", "-", ["solid_after_sintering"], "{:.4f}"),
+    ("solid fraction at the end (union of the spheres)", "-", ["solid_final"], "{:.4f}"),
     ("share of mixed contacts after loading", "~0.50", ["mixed_share_after_loading"], "{:.3f}"),
     ("NiAl / Al2O3 coordination after loading", "~2.5", ["coord_ratio_after_loading"], "{:.2f}"),
     ("NiAl coordination, start -> end of sintering", "~6 -> 11.5", ["coord_NiAl_start_sintering", "coord_NiAl_end_sintering"],

@@ -84,20 +84,25 @@ inline double sintering_force(const double *h, const PairConstants &p, const Con
 
 // --- SINTERING -> BOND: keep the net normal force continuous (A12) -----------------------------
 
+// The rest overlap is kept as a fraction of the pair's effective radius, so a bond expands and
+// contracts with its particles (A12): stored in absolute length it would pull the pair together by
+// the radii's thermal contraction in cooling.
 inline void form_bond(double *h, const PairConstants &p, const ContactGeometry &g)
 {
   double kn;
   const double F = sintering_force(h, p, g, kn);
-  h[HIST_BOND_REST_OVERLAP] = bond_rest_overlap(bond_stiffness(g.E, h[HIST_NECK]), g.u, F);
+  h[HIST_BOND_REST_OVERLAP] = bond_rest_overlap(bond_stiffness(g.E, h[HIST_NECK]), g.u, F) / g.reff;
   h[HIST_STATE] = BOND;
 }
 
 // --- BOND: linear elastic about the rest overlap, tension allowed (Sec. 2.3, A12) --------------
 
+inline double bond_rest_overlap_now(const double *h, const ContactGeometry &g) { return h[HIST_BOND_REST_OVERLAP] * g.reff; }
+
 inline double bonded_force(const double *h, const ContactGeometry &g, double &kn)
 {
   kn = bond_stiffness(g.E, h[HIST_NECK]);
-  return bond_force(kn, g.u, h[HIST_BOND_REST_OVERLAP]);
+  return bond_force(kn, g.u, bond_rest_overlap_now(h, g));
 }
 
 // --- one step of the contact's life, and its force ---------------------------------------------
@@ -180,7 +185,7 @@ inline double contact_elastic_energy(const double *h, const ContactGeometry &g)
   switch (contact_state(h)) {
     case COMPACTION: return g.u > 0.0 ? hertz_energy(hertz_prefactor(g.E, g.reff), g.u) : 0.0;
     case SINTERING: return hertz_energy(hertz_prefactor(g.E, g.reff), g.u - h[HIST_VISCOUS_OVERLAP]);
-    default: return bond_energy(bond_stiffness(g.E, h[HIST_NECK]), g.u - h[HIST_BOND_REST_OVERLAP]);
+    default: return bond_energy(bond_stiffness(g.E, h[HIST_NECK]), g.u - bond_rest_overlap_now(h, g));
   }
 }
 

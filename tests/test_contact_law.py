@@ -129,8 +129,9 @@ def test_cooling_bond_carries_tension_and_is_symmetric(tmp_path):
         last = h.iloc[-1]
         assert last.state == 2, "contact did not become a bond on cooling"
         E = ref.NIAL_AL2O3.E_eff
-        assert last.u == pytest.approx(last.u_ref - P / (2 * E * last.neck), rel=1e-3), "bond stretch != P/(2 E a)"
-        assert last.u < last.u_ref, "the pull did not stretch the bond"
+        u_rest = last.u_ref * last.r1 * last.r2 / (last.r1 + last.r2)   # u_ref is over the effective radius (A12)
+        assert last.u == pytest.approx(u_rest - P / (2 * E * last.neck), rel=1e-3), "bond stretch != P/(2 E a)"
+        assert last.u < u_rest, "the pull did not stretch the bond"
         # Newton's third law on the particles (only contact + external forces act)
         assert last.fz1 == pytest.approx(-last.fz2, rel=1e-9, abs=1e-12)
     a, b = results[(1, 2)], results[(2, 1)]

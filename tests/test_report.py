@@ -48,6 +48,12 @@ def test_key_numbers(run):
     assert k["first_densification_time_min"] == pytest.approx(1600 * DT / 60)
     assert k["ke_el_max_by_stage"] == pytest.approx(KE_MAX)
     assert k["wall_loop_s"] == pytest.approx(7.5) and k["wall_total_s"] == 9
+    # the union of the 8 spheres by hand: three lenses of two r = 2 um spheres 3 um apart,
+    # pi (4r + d)(2r - d)^2 / 12 each; every other pair touches or is apart
+    union = 4 / 3 * np.pi * (4 * 8 + 1.5 ** 3 + 3 * 1) - 3 * np.pi * (8 + 3) * 1 / 12
+    for key, step in (("after_loading", 1000), ("after_sintering", 3000), ("final", 5000)):
+        assert k[f"solid_step_{key}"] == step
+        assert abs(k[f"solid_{key}"] - union / 20 ** 3) < 4 * k[f"solid_err_{key}"] < 2e-3
 
 
 def test_report_writes_all_figures_and_numbers(report):

@@ -122,7 +122,16 @@ void check_switch(std::vector<double> h, const PairConstants &p, const PairRates
   h[HIST_LAST_STEP] = bonded[HIST_LAST_STEP];
   CHECK(h == bonded);
   CHECK_NEAR(contact_force(&h[0], p, g, kn), F_sinter + 2 * g.E * h[HIST_NECK] * 1e-9, 1e-9, 1e-18);
-  CHECK_CLOSE(contact_elastic_energy(&h[0], g), 0.5 * kn * std::pow(g.u - h[HIST_BOND_REST_OVERLAP], 2), 1e-12);
+  CHECK_CLOSE(contact_elastic_energy(&h[0], g), 0.5 * kn * std::pow(g.u - h[HIST_BOND_REST_OVERLAP] * g.reff, 2), 1e-12);
+  // a bond follows its particles' thermal expansion (A12): radii and overlap scaled by s (a homothety
+  // of the pair) scale the spring's stretch by s, so F(s) = 2 E a s (u - u_rest) = s F(1)
+  for (double s : {0.985, 1.02}) {
+    ContactGeometry gs = g;
+    gs.reff *= s; gs.rmin *= s; gs.u *= s;
+    double kns;
+    CHECK_CLOSE(contact_force(&h[0], p, gs, kns), s * contact_force(&h[0], p, g, kn), 1e-12);
+    CHECK_CLOSE(kns, kn, 1e-14);
+  }
 }
 
 void test_bond_transitions()

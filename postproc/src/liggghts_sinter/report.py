@@ -100,6 +100,17 @@ class CycleRun:
             rows.append((int(step), est.fraction, est.stderr))
         return pd.DataFrame(rows, columns=["step", "solid_fraction", "solid_fraction_err"])
 
+    def solid_fraction_at(self, step: int | None) -> tuple[int | None, float, float]:
+        """(snapshot step, solid fraction, its standard error) of the last snapshot at or before
+        ``step``; (None, NaN, NaN) without one."""
+        row = self.snapshot_before(step)
+        if row is None:
+            return None, math.nan, math.nan
+        s = int(row.step)
+        box, atoms, _ = self.snapshots([s])[s]
+        est = sf.union_volume_fraction(atoms[["x", "y", "z"]].to_numpy(), atoms.radius.to_numpy(), box)
+        return s, est.fraction, est.stderr
+
     def heating_start(self) -> tuple[float, float | None]:
         """(process time [s], T [degC]) of the first thermo row of stage 2; (0, None) without heating."""
         h = self.thermo[self.thermo.stage == 2]       # all rows: the boundary row starts the heating
@@ -253,6 +264,9 @@ def key_numbers(run: CycleRun) -> dict:
     k["rho_after_loading"] = _f(load.rho_rel) if load is not None else math.nan
     k["rho_after_sintering"] = _f(sint.rho_rel) if sint is not None else math.nan
     k["rho_final"] = _f(final.rho_rel)
+    # the union of the spheres (Fig. 8): Eq. (15) counts every overlap twice, the union does not
+    for key, step in (("after_loading", load_step), ("after_sintering", sint_step), ("final", int(final.step))):
+        k[f"solid_step_{key}"], k[f"solid_{key}"], k[f"solid_err_{key}"] = run.solid_fraction_at(step)
     k["time_total_min"] = _f(final.time_min)
 
     labels = list(mm.pair_labels(run.phase_names).values())
@@ -316,6 +330,9 @@ def _markdown(run: CycleRun, k: dict, figs: dict, stress: pd.DataFrame | None) -
          f"| ρ_rel after loading (end of stage 1, step {k['step_after_loading']}) | {_num(k['rho_after_loading'])} |",
          f"| ρ_rel after sintering (end of stage 3, step {k['step_after_sintering']}) | {_num(k['rho_after_sintering'])} |",
          f"| ρ_rel final (step {k['step_final']}) | {_num(k['rho_final'])} |",
+         *[f"| solid fraction (union of the spheres) {what} (step {k[f'solid_step_{key}']}) | "
+           f"{_num(k[f'solid_{key}'])} ± {_num(k[f'solid_err_{key}'])} |"
+           for key, what in (("after_loading", "after loading"), ("after_sintering", "after sintering"), ("final", "final"))],
          f"| share of mixed contacts after loading | {_num(k.get('mixed_share_after_loading'), '{:.3f}')} |",
          f"| coordination ratio {p[0]}/{p[1] if len(p) > 1 else ''} after loading | {_num(k.get('coord_ratio_after_loading'), '{:.2f}')} |"]
     for ph in p:
@@ -375,7 +392,8 @@ def key_summary(k: dict, phase_names=mm.PHASE_NAMES) -> list[str]:
     p = list(phase_names.values())
     coord = " / ".join(f"{ph} {_num(k[f'coord_{ph}_start_sintering'], '{:.2f}')}" for ph in p)
     lines = [f"rho_rel after loading {_num(k['rho_after_loading'])}, after the hold {_num(k['rho_after_sintering'])}, "
-             f"final {_num(k['rho_final'])}",
+             f"final {_num(k['rho_final'])} (Eq. 15); solid fraction after the hold {_num(k.get('solid_after_sintering', math.nan))}, "
+             f"final {_num(k.get('solid_final', math.nan))}",
              f"after loading: mixed contacts {_num(k.get('mixed_share_after_loading', math.nan), '{:.1%}')}, "
              f"coordination {coord} (ratio {_num(k.get('coord_ratio_after_loading', math.nan), '{:.2f}')})"]
     for ph in p:
