@@ -240,7 +240,8 @@ def test_space_mapping_iterations_approach_the_fixed_point(monkeypatch, tmp_path
     best = start_values(ds, 1500.0)
     best[key] = rate_for_density(ds.system(), curves[0].schedule, best, key, 0.85)
 
-    def fake_dem(curve, material, values, effects, specimen, out, powder, time_scale, adapt_rate, liggghts, ranks):
+    def fake_dem(task):
+        curve, values, effects = task.curve, task.values, task.effects
         d = values[key] - best[key]
         df = predict(curve, ds.system(), dict(values, **{key: values[key] - 0.7 + 0.5 * d}), effects)
         return df[["time_s", "relative_density"]], 0.0, 0.0, 0
@@ -352,7 +353,8 @@ def test_dem_stage_runs_every_curve_on_each_replica_specimen(monkeypatch, tmp_pa
         made.append((Path(folder).name, seed, phi))
         return Path(folder)
 
-    def fake_dem(curve, material, values, effects, specimen, out, powder, time_scale, adapt_rate, liggghts, ranks):
+    def fake_dem(task):
+        curve, values, effects = task.curve, task.values, task.effects
         return predict(curve, ds.system(), values, effects)[["time_s", "relative_density"]], 0.0, 0.0, 0
 
     monkeypatch.setattr(confirm, "_run_dem", fake_dem)
@@ -393,9 +395,10 @@ def test_halving_check_takes_a_quarter_when_the_halved_run_fails(monkeypatch, tm
     best = start_values(ds, 1500.0)
     seen = []
 
-    def fake_dem(curve, material, values, effects, specimen, out, powder, time_scale, adapt_rate, liggghts, ranks):
-        k = round(confirm.DEM_ADAPT_RATE / adapt_rate)
-        assert time_scale == pytest.approx(confirm.DEM_TIME_SCALE / k)       # every bound and the rate / k
+    def fake_dem(task):
+        curve, values, effects = task.curve, task.values, task.effects
+        k = round(confirm.DEM_ADAPT_RATE / task.adapt_rate)
+        assert task.time_scale == pytest.approx(confirm.DEM_TIME_SCALE / k)       # every bound and the rate / k
         seen.append(k)
         df = predict(curve, ds.system(), values, effects)[["time_s", "relative_density"]]
         return df.assign(relative_density=df.relative_density + offsets.get(k, 0.0)), 0.0, 0.0, 0

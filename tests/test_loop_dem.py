@@ -120,8 +120,11 @@ def test_schedule_run_reproduces_the_cycle_curve(tmp_path):
                    liggghts=liggghts_binary())
     assert res["ok"]
     curve = ds.curve("1400C")
-    df, ke, _, _ = confirm._run_dem(curve, ds.material, {}, {}, tmp_path / "specimen", tmp_path / "run", powder,
-                                    confirm.DEM_TIME_SCALE, confirm.DEM_ADAPT_RATE, str(liggghts_binary()), 1)
+    from liggghts_sinter import materials
+    task = confirm.DemTask("before", "run", curve, "fitted", {}, {}, tmp_path / "specimen", tmp_path / "run",
+                           confirm.DEM_TIME_SCALE, confirm.DEM_ADAPT_RATE, 0.6, materials.load(ds.material), powder,
+                           str(liggghts_binary()))
+    df, ke, _, _ = task.run()
     measured = curve.data.relative_density.to_numpy()
     diff = df.relative_density.to_numpy() - measured
     hot = (curve.data.temperature_C >= 800).to_numpy()

@@ -97,7 +97,8 @@ def test_dem_stage_wires_the_refit_through_to_the_report(tmp_path, monkeypatch):
     ds, truth, system, table, _ = _setup(tmp_path)
     hidden = {"grain_growth": resolve(HIDDEN)["grain_growth"]}
 
-    def fake_run(curve, material, values, effects, specimen, out, powder, time_scale, adapt_rate, liggghts, ranks):
+    def fake_run(task):
+        curve, values, effects = task.curve, task.values, task.effects
         assert effects == {}                                          # the baseline's effects: none
         d = predict(curve, system, dict(values, green_density=truth["green_density"]), hidden)
         return pd.DataFrame({"time_s": curve.data.time_s.to_numpy(), "relative_density": d.relative_density}), 1e-3, 0.0, 0

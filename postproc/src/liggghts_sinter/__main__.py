@@ -567,6 +567,21 @@ def _loop_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--liggghts", type=_binary_for("the loop's DEM stage; --dem-confirm 0 skips it"), metavar="PATH",
                    help="LIGGGHTS binary of the DEM stage (default: env LIGGGHTS_BIN, "
                                                       "else liggghts on PATH)")
+    p.add_argument("--dask", type=_dask_target, metavar="local|ADDRESS|CLUSTER.toml",
+                   help="run the DEM stage's runs on Dask: local (a LocalCluster of --dem-jobs workers), a running "
+                        "scheduler (tcp://HOST:8786) or a Slurm / PBS cluster of dask-jobqueue from a config file "
+                        "(docs/cluster.md); default: --dem-jobs threads on this machine")
+    p.add_argument("--dem-timeout", type=_Range(0, 1e9, lo_open=True, unit="s"), default=None, metavar="SECONDS",
+                   help="a DEM run taking longer fails (default: no limit); the stage fails once its batch finished")
+
+
+def _dask_target(text: str):
+    """An argparse type: "local", a scheduler address or a checked cluster config (no Dask import)."""
+    from .loop.runner import parse_target
+    try:
+        return parse_target(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def _loop(args) -> int:
@@ -584,7 +599,8 @@ def _loop(args) -> int:
                 ("--liggghts", args.liggghts, None), ("--dem-jobs", args.dem_jobs, 2),
                 ("--dem-time-scale", args.dem_time_scale, DEM_TIME_SCALE), ("--dem-adapt", args.dem_adapt, DEM_ADAPT_RATE),
                 ("--dem-iterations", args.dem_iterations, DEM_ITERATIONS), ("--dem-refit", args.dem_refit, DEM_REFITS),
-                ("--dem-seeds", args.dem_seeds, DEM_SEEDS)) if value != default]
+                ("--dem-seeds", args.dem_seeds, DEM_SEEDS), ("--dask", args.dask, None),
+                ("--dem-timeout", args.dem_timeout, None)) if value != default]
             if given:
                 raise ValueError(f"{', '.join(given)} {'applies' if len(given) == 1 else 'apply'} to the DEM stage, which "
                                  "--dem-confirm 0 leaves out")
@@ -596,6 +612,8 @@ def _loop(args) -> int:
                 liggghts_binary(args.liggghts)
             except FileNotFoundError as exc:
                 raise FileNotFoundError(f"{exc} (the loop's DEM stage; --dem-confirm 0 skips it)") from None
+            from .loop.runner import check_target
+            check_target(args.dask)                  # Dask installed, the scheduler answers (bounded)
         res = run_loop(ds, fit=args.fit, validate=args.validate, params=args.params,
                        effects="all" if args.effects == ["all"] else args.effects, max_effects=args.max_effects,
                        max_nfev=args.max_nfev, blocks=args.validate_blocks,
@@ -613,10 +631,14 @@ def _loop(args) -> int:
             try:
                 stage = dem_confirm(res, args.dem_confirm, args.out, jobs=args.dem_jobs, liggghts=args.liggghts,
                                     time_scale=args.dem_time_scale, adapt_rate=args.dem_adapt, iterations=args.dem_iterations,
-                                    refits=args.dem_refit, seeds=args.dem_seeds)
+                                    refits=args.dem_refit, seeds=args.dem_seeds, dask=args.dask, timeout=args.dem_timeout)
             except (ValueError, RuntimeError) as exc:    # the search's report stays, marked, then the error
-                write_report(res, args.out, ["## DEM stage failed", "", f"`{exc}`", "",
-                                             "The numbers of this report are the reduced model's."])
+                from .loop.confirm import DemRunsFailed
+                said = ([f"{len(exc.failed)} DEM run(s) failed; the stage stopped after their batch:", ""]
+                        + [f"- {o.task.model} {o.task.step} {o.task.curve.label!r} (`{o.task.out}`): `{o.error}`"
+                           for o in exc.failed] if isinstance(exc, DemRunsFailed) else [f"`{exc}`"])
+                write_report(res, args.out, ["## DEM stage failed", ""] + said + [
+                                             "", "The numbers of this report are the reduced model's."])
                 raise RuntimeError(f"the loop's DEM stage failed (the search's report: {args.out}/report.md): {exc}") from None
         path = write_report(res, args.out, dem=stage)
     except (ValueError, RuntimeError, OSError) as exc:

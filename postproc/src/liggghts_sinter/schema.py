@@ -17,7 +17,7 @@ from pydantic import BaseModel, BeforeValidator, ConfigDict, ValidationError
 from .bounds import MAX_PRESSURE_MPA, MAX_TEMPERATURE_C, PAIR_CONSTANTS, ZERO_C_K
 
 __all__ = ["Num", "validate", "column_values", "MaterialSintering", "MaterialContact", "ParticleType", "WallType",
-           "PairEntry", "DatasetTable", "CurveTable", "DilatometerTable", "Segment", "MEASURED", "SIZES",
+           "PairEntry", "DatasetTable", "CurveTable", "DilatometerTable", "Segment", "ClusterTable", "MEASURED", "SIZES",
            "TEMPERATURE_C", "RELATIVE_DENSITY", "DIAMETER_UM"]
 
 
@@ -255,6 +255,45 @@ class CurveTable(BaseModel):
     program_tolerance_K: num(0, 100, lo_open=True, unit="K") | None = None
     dilatometer: DilatometerTable | None = None
     max_points: num(3, 1e7, integer=True) | None = None
+
+
+# --- batch-queue clusters of the loop's DEM stage (loop/runner.py, docs/cluster.md) ---------------
+def _pattern(regex: str, expected: str):
+    import re
+
+    def check(value):
+        value = _text(value)
+        if not re.fullmatch(regex, value.strip()):
+            raise ValueError(f"must be {expected}")
+        return value.strip()
+    return Annotated[str, BeforeValidator(check)]
+
+
+def _texts(value):
+    if not isinstance(value, list) or not all(isinstance(x, str) for x in value):
+        raise ValueError("must be a list of texts in quotes")
+    return value
+
+
+Texts = Annotated[list[str], BeforeValidator(_texts)]
+
+
+class ClusterTable(BaseModel):
+    model_config = _STRICT
+    kind: Literal["slurm", "pbs"]
+    cores: num(1, 4096, integer=True, meaning="cores of one batch job")
+    memory: _pattern(r"\d+(\.\d+)?\s*[kKMGT]i?B", 'a size such as "16GB" or "4 GiB"')
+    walltime: _pattern(r"(\d+-)?\d+:\d\d:\d\d", 'a time limit "HH:MM:SS" (Slurm also "D-HH:MM:SS")')
+    jobs: num(1, 10000, integer=True, meaning="batch jobs to scale to")
+    processes: num(1, 4096, integer=True, meaning="Dask worker processes per job") = 1
+    queue: Text | None = None
+    account: Text | None = None
+    job_extra_directives: Texts = []
+    job_script_prologue: Texts = []
+    interface: Text | None = None
+    local_directory: Text | None = None
+    log_directory: Text | None = None
+    python: Text | None = None
 
 
 # --- CSV columns ------------------------------------------------------------------------------

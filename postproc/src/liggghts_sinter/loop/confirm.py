@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import re
 import time
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -31,7 +30,7 @@ from .dem import START_MAX_C as ROOM_MAX_C     # a schedule starting at or below
 from .measurement import apply_measurement
 from .schedule import Schedule
 
-__all__ = ["dem_powder", "dem_schedule", "dem_confirm", "dem_verdict", "DemStage", "ROOM_C", "DEM_TIME_SCALE", "DEM_ADAPT_RATE",
+__all__ = ["dem_powder", "dem_schedule", "dem_confirm", "dem_verdict", "DemStage", "DemTask", "DemRunsFailed", "ROOM_C", "DEM_TIME_SCALE", "DEM_ADAPT_RATE",
            "DEM_ITERATIONS", "DEM_REFITS", "DEM_SEEDS"]
 
 ROOM_C = 20.0              # the DEM specimen's radii are at room temperature
@@ -141,20 +140,69 @@ def curve_time_scale(curve, time_scale: float, adapt_rate: float = 0.0) -> float
     return time_scale
 
 
-def _run_dem(curve, material, values, effects, specimen, out, powder, time_scale, adapt_rate, liggghts, ranks) -> tuple:
-    """One DEM run of ``curve`` with the fit's ``values`` and ``effects`` (least hot time scale
-    :func:`curve_time_scale` of ``time_scale``, adapting at ``adapt_rate``, A70): (curve at the
-    data's times, max ke_el over the data window, wall s, steps)."""
+@dataclass(frozen=True, eq=False)     # eq=False: hashed by identity (its dicts do not hash)
+class DemTask:
+    """One DEM run of the stage, everything it needs in one picklable object (the local pool and
+    Dask workers run it alike, :mod:`.runner`): ``curve`` (its schedule, data times and label),
+    the loaded ``material`` table, the fit's ``values`` and ``effects``, the ``specimen`` folder,
+    its own folder ``out``, the least hot ``time_scale`` (before :func:`curve_time_scale`) and
+    ``adapt_rate``, the ``powder`` scaling (:func:`dem_powder`), the binary, ranks and an optional
+    ``timeout`` [s]; ``model``, ``step``, ``role``, ``phi``, ``replica`` label the run."""
+    model: str
+    step: str
+    curve: object
+    role: str
+    values: dict
+    effects: dict
+    specimen: Path
+    out: Path
+    time_scale: float
+    adapt_rate: float
+    phi: float
+    material: materials.MaterialTable
+    powder: dict
+    liggghts: str
+    ranks: int = 1
+    replica: int = 0
+    timeout: float | None = None
+
+    @property
+    def name(self) -> str:
+        return f"{self.model}/{self.out.name}"
+
+    def run(self) -> tuple:
+        return _run_dem(self)
+
+    def dem_run(self, value: tuple) -> DemRun:
+        df, ke, wall, steps = value
+        return DemRun(self.model, self.step, self.curve.label, self.role, df, ke, wall, self.phi, steps, self.replica)
+
+
+class DemRunsFailed(RuntimeError):
+    """DEM runs of a batch failed (after every run of it finished): ``failed`` the outcomes."""
+
+    def __init__(self, failed: list, total: int):
+        self.failed = failed
+        super().__init__(f"{len(failed)} of {total} DEM runs failed (the others finished; each run's folder kept): "
+                         + "; ".join(f"{o.task.model} {o.task.step} {o.task.curve.label!r} in {o.task.out}: {o.error}"
+                                     for o in failed))
+
+
+def _run_dem(task: DemTask) -> tuple:
+    """The DEM run of a :class:`DemTask` with the fit's values and effects (least hot time scale
+    :func:`curve_time_scale` of its time scale, adapting at its rate, A70): (curve at the data's
+    times, max ke_el over the data window, wall s, steps)."""
     from .candidates import effect_table
     from .dem import simulate_dem
     table = effect_table()
+    curve, powder, effects = task.curve, task.powder, task.effects
     forward = {k: v for k, v in effects.items() if not table[k].is_measurement}
-    params = {k: v for k, v in values.items() if SEP not in k and k != "green_density"}
+    params = {k: v for k, v in task.values.items() if SEP not in k and k != "green_density"}
     schedule, t_pre = dem_schedule(curve)
-    dem = simulate_dem(schedule, material, specimen, params, forward or None, out, ranks=ranks,
-                       liggghts=liggghts, time_scale=curve_time_scale(curve, time_scale, adapt_rate),
+    dem = simulate_dem(schedule, task.material, task.specimen, params, forward or None, task.out, ranks=task.ranks,
+                       liggghts=task.liggghts, time_scale=curve_time_scale(curve, task.time_scale, task.adapt_rate),
                        mass_scale=powder["mass_scale"], dt_real=powder["dt_real"], skin=powder["skin"],
-                       adapt={"rate": adapt_rate} if adapt_rate > 0 else None)
+                       adapt={"rate": task.adapt_rate} if task.adapt_rate > 0 else None, timeout=task.timeout)
     if schedule.pressureless:            # the compact expands as a whole (module docstring, A68)
         dem = dem.assign(relative_density=dem.relative_density / (1.0 + powder["expansion"] * (dem.specimen_C - ROOM_C)) ** 3)
     window = dem[dem.time_s >= t_pre]
@@ -229,11 +277,22 @@ def _map_shift(dataset, curves, dem_curves, values, effects, key) -> dict:
 def dem_confirm(result, scale: float, out_dir, seed: int = 4, ranks: int = 1, jobs: int = 2,
                 time_scale: float = DEM_TIME_SCALE, adapt_rate: float = DEM_ADAPT_RATE, liggghts=None, halving: bool = True,
                 iterations: int = DEM_ITERATIONS, refits: int = DEM_REFITS, seeds: int = DEM_SEEDS,
-                log=print) -> DemStage:
+                dask=None, timeout: float | None = None, log=print) -> DemStage:
     """The DEM stage of a loop result (see the module): map, then run every curve, for the
-    baseline and (when an effect was found) the final fit. ``jobs`` DEM runs at a time.
-    ``refits``: defect-correction steps after the mapping (:mod:`.refit`, A71), each one DEM run
-    per fitted curve and model. ``seeds``: specimens of the run step (A72), the first the refit's."""
+    baseline and (when an effect was found) the final fit. ``jobs`` DEM runs at a time, on the
+    local pool or, with ``dask`` (a :func:`.runner.parse_target`), on Dask (:mod:`.runner`);
+    ``timeout`` [s] bounds each run. ``refits``: defect-correction steps after the mapping
+    (:mod:`.refit`, A71), each one DEM run per fitted curve and model. ``seeds``: specimens of the
+    run step (A72), the first the refit's. A batch with failed runs raises
+    :class:`DemRunsFailed` once all its runs finished (no average leaves a run out)."""
+    from .runner import open_engine
+    with open_engine(dask, jobs) as engine:
+        return _dem_stage(result, scale, out_dir, seed, ranks, jobs, time_scale, adapt_rate, liggghts, halving,
+                          iterations, refits, seeds, engine, timeout, log)
+
+
+def _dem_stage(result, scale, out_dir, seed, ranks, jobs, time_scale, adapt_rate, liggghts, halving, iterations,
+               refits, seeds, engine, timeout, log) -> DemStage:
     from .refit import refit_step
     from ..specimen.generator import liggghts_binary
     from .dem import HALVING_TOLERANCE
@@ -241,6 +300,7 @@ def dem_confirm(result, scale: float, out_dir, seed: int = 4, ranks: int = 1, jo
     ds = result.dataset
     liggghts = str(liggghts_binary(liggghts).resolve())
     powder = dem_powder(ds)
+    material = materials.load(ds.material)          # once: every task carries the loaded table
     out = Path(out_dir).resolve() / "dem"
     fit_curves = [ds.curve(k) for k in result.fit_labels]
     val_curves = [ds.curve(k) for k in result.validate_labels]
@@ -254,33 +314,35 @@ def dem_confirm(result, scale: float, out_dir, seed: int = 4, ranks: int = 1, jo
         raise ValueError(f"the DEM stage's seeds (specimens of the run step) must be an integer >= 1, got {seeds!r}")
     stage = DemStage(points=pd.DataFrame(), mapping={}, settings=dict(scale=scale, seed=seed, ranks=ranks, jobs=jobs,
                                                                         time_scale=time_scale, adapt_rate=adapt_rate,
-                                                                        f=powder["f"], seeds=int(seeds)))
+                                                                        f=powder["f"], seeds=int(seeds),
+                                                                        engine=engine.description))
 
-    def batch(tasks: list[dict]) -> None:
-        """Run the tasks ``jobs`` at a time (the longest first) and append their DemRuns."""
-        def one(t):
-            return _run_dem(t["curve"], ds.material, t["values"], t["effects"], t["specimen"], t["out"], powder,
-                            t["time_scale"], t["adapt_rate"], liggghts, ranks)
-        order = sorted(tasks, key=lambda t: (t["time_scale"], t["adapt_rate"]))      # the longest first
-        with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
-            for t, (df, ke, wall, steps) in zip(order, pool.map(one, order)):
-                stage.runs.append(DemRun(t["model"], t["step"], t["curve"].label, t["role"], df, ke, wall, t["phi"], steps,
-                                         t["replica"]))
+    def batch(tasks: list[DemTask]) -> None:
+        """Run the tasks (the longest first) and append their DemRuns; failed runs: DemRunsFailed
+        after the batch."""
+        order = sorted(tasks, key=lambda t: (t.time_scale, t.adapt_rate))      # the longest first
+        outcomes = engine.run(order, log=log)
+        stage.runs.extend(o.task.dem_run(o.value) for o in outcomes if o.ok)
+        failed = [o for o in outcomes if not o.ok]
+        if failed:
+            raise DemRunsFailed(failed, len(outcomes))
 
-    def task(model, step, curve, role, fit_values, fit, specimen, refine=1, phi=None, replica=0):
+    def task(model, step, curve, role, fit_values, fit, specimen, refine=1, phi=None, replica=0) -> DemTask:
         """One DEM run; ``refine`` k: every time scale bound and the adaptive rate / k (A19, A70);
         ``replica`` k > 0: on the k-th further specimen (A72)."""
-        return dict(model=model, step=step, curve=curve, role=role, values=fit_values, replica=replica,
-                    effects=effects_of(fit_values, fit.effects()),   # the effect parameters of these values
-                    specimen=specimen, out=out / model / (f"{step}_{_slug(curve.label)}" + (f"_replica{replica}" if replica else "")),
-                    time_scale=time_scale / refine, adapt_rate=adapt_rate / refine,
-                    phi=float(fit.values.get("green_density", ds.green_density)) if phi is None else phi)
+        return DemTask(model=model, step=step, curve=curve, role=role, values=dict(fit_values), replica=replica,
+                       effects=effects_of(fit_values, fit.effects()),   # the effect parameters of these values
+                       specimen=Path(specimen),
+                       out=out / model / (f"{step}_{_slug(curve.label)}" + (f"_replica{replica}" if replica else "")),
+                       time_scale=time_scale / refine, adapt_rate=adapt_rate / refine,
+                       phi=float(fit.values.get("green_density", ds.green_density)) if phi is None else phi,
+                       material=material, powder=powder, liggghts=liggghts, ranks=ranks, timeout=timeout)
 
     # 1. map: DEM at the reduced model's values on the fitted curves, one specimen per model (its green density)
     specimens = {name: _specimen(out / name / "specimen", ds, powder, float(fit.values.get("green_density", ds.green_density)),
                                  scale, seed, liggghts) for name, fit in fits.items()}
     tasks = [task(name, "map", c, "fitted", fit.values, fit, specimens[name]) for name, fit in fits.items() for c in fit_curves]
-    log(f"dem: mapping, {len(tasks)} DEM runs ({jobs} at a time)")
+    log(f"dem: mapping, {len(tasks)} DEM runs ({engine.description})")
     batch(tasks)
     # 2. run: the mapped values on every curve (+ the final model's first fitted curve at half the
     # time scale). With iterations > 1 the aggressive space-mapping step comes first, on the fitted
@@ -344,7 +406,7 @@ def dem_confirm(result, scale: float, out_dir, seed: int = 4, ranks: int = 1, jo
         if halving and name == list(fits)[-1]:
             tasks.append(task(name, "halving", fit_curves[0], "fitted", mapped[name], fit, specs[name], refine=2,
                               phi=stage.mapping[name]["phi"]))
-    log(f"dem: {len(tasks)} DEM runs with the mapped values ({jobs} at a time)")
+    log(f"dem: {len(tasks)} DEM runs with the mapped values ({engine.description})")
     batch(tasks)
     half = [r for r in stage.runs if r.step == "halving"]
     if half:
@@ -516,11 +578,12 @@ def dem_section(result, stage) -> list[str]:
               f"time scale {ts:g} hot / {COLD_FACTOR * ts:g} cold (pressureless curves heated "
               f"faster than {REFERENCE_RATE:g} K/min: × {REFERENCE_RATE:g}/rate)")
     reps = replica_table(result, stage)
+    engine = st.get("engine") or f"{st['jobs']} at a time"
     which = (f"reduced specimens (scale {st['scale']}, the seeds of the replica table below" if len(reps) > 1 else
              f"a reduced specimen (scale {st['scale']}, seed {reps.seed.iloc[0] if len(reps) else st['seed']}")
     L = ["## Before / after from DEM runs", "",
          f"Every number of this table comes from DEM runs (A68): {which}, "
-         f"sizes × {st['f']:.3g} of Table 1's shape), {scales}, {st['ranks']} rank(s) a run, {st['jobs']} at a time; "
+         f"sizes × {st['f']:.3g} of Table 1's shape), {scales}, {st['ranks']} rank(s) a run, {engine}; "
          f"{len(runs)} runs in {stage.wall_s / 60:.1f} min. The reduced model's values carried over by the "
          "space mapping below.", "",
          md_table(table), ""]

@@ -122,13 +122,14 @@ def _run(binary, out: Path, variables: dict, ranks: int, timeout):
     return time.perf_counter() - t0
 
 
-def simulate_dem(schedule: Schedule, material_toml, specimen, params: dict | None = None, effects: dict | None = None,
+def simulate_dem(schedule: Schedule, material, specimen, params: dict | None = None, effects: dict | None = None,
                  out_dir="dem_run", ranks: int = 1, liggghts=None, time_scale: float = 1000.0,
                  mass_scale: float = 1e10, dt_real: float = 5e-11, n_thermo: int = 200,
                  check_halving: bool = False, timeout: float | None = None, servo: dict | None = None,
                  skin: float = 5e-7, adapt: dict | None = None) -> pd.DataFrame:
     """The DEM curve under ``schedule`` (columns time_s, temperature_C (the furnace program, as
-    the reduced model), relative_density, specimen_C, ke_el, p_set_MPa, p_zz_MPa, grain_size_um). ``specimen``: a generated folder (or its dense.data) or
+    the reduced model), relative_density, specimen_C, ke_el, p_set_MPa, p_zz_MPa, grain_size_um). ``material``: a
+    material table (TOML) or its loaded :class:`~liggghts_sinter.materials.MaterialTable`. ``specimen``: a generated folder (or its dense.data) or
     a dict of :func:`liggghts_sinter.specimen.generate` kwargs (e.g. ``dict(scale=0.2, seed=1)``;
     its ``phi`` = params["green_density"] when given). ``attrs``: max_ke_el, quasi_static,
     green_density, wall_s, steps, and with ``check_halving`` halving_change (a second run at
@@ -143,18 +144,18 @@ def simulate_dem(schedule: Schedule, material_toml, specimen, params: dict | Non
                          f"be heated in one step (thermal shock: every radius expands at once); start it at or below "
                          f"{START_MAX_C:g} degC, e.g. Schedule.constant_rate(20, T_end, rate)")
     adapt_vars = adapt_variables(adapt, time_scale)
-    table = material_tables.load(material_toml)
+    table = material if isinstance(material, material_tables.MaterialTable) else material_tables.load(material)
     keywords = effect_keywords(effects)
     binary = liggghts_binary(liggghts)
     out = Path(out_dir).resolve()
     out.mkdir(parents=True, exist_ok=True)
     params = dict(params or {})
-    data, phi = _specimen(specimen, material_toml, out, check_params(params, [t.id for t in table.particle_types]),
+    data, phi = _specimen(specimen, table.path, out, check_params(params, [t.id for t in table.particle_types]),
                           ranks, binary, mass_scale)
     types = _types_of(data)
     params = check_params(params, types)
     matfile = out / "materials.in"
-    material_tables.write_include(material_toml, matfile)
+    matfile.write_text(material_tables.include_text(table))
     programs = schedule.write_liggghts_programs(out)
     (out / "effects.in").write_text(f'variable temp_effects string "{keywords["temp"]}"\n'
                                     f'variable press_effects string "{keywords["press"]}"\n')
