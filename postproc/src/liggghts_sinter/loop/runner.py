@@ -78,13 +78,17 @@ class Engine:
             with ThreadPoolExecutor(max_workers=self.jobs) as pool:
                 futures = [pool.submit(_run, t) for t in tasks]
                 return [self._outcome(t, f, log) for t, f in zip(tasks, futures)]
-        from distributed import wait
+        from distributed import as_completed
         # priority: the earlier task first; pure=False: a task run twice is two runs, not a cached result
         futures = [self.client.submit(_run, t, pure=False, priority=len(tasks) - i, key=f"{_key(t)}-{uuid4().hex[:8]}")
                    for i, t in enumerate(tasks)]
-        wait(futures)
-        outcomes = [self._outcome(t, f, log) for t, f in zip(tasks, futures)]
-        self.client.cancel(futures)          # drop the results from the workers' memory
+        index = {f.key: i for i, f in enumerate(futures)}
+        outcomes = [None] * len(tasks)
+        # each result fetched when its run is done: a worker lost later loses none
+        for future in as_completed(futures, loop=self.client.loop):
+            i = index[future.key]
+            outcomes[i] = self._outcome(tasks[i], future, log)
+            future.release()
         return outcomes
 
     @staticmethod
@@ -167,14 +171,31 @@ def _quiet():
         logger.setLevel(level)
 
 
-def _connect(address: str):
-    distributed = _import_distributed()
+def _probe(address: str) -> None:
+    """Connect to ``address`` and shake hands as a Dask client would, then hang up; ValueError
+    when that fails or takes longer than CONNECT_TIMEOUT_S (a refused port, a host that drops the
+    packets, a server that is not a Dask scheduler)."""
+    import asyncio
+    _import_distributed()
+    from distributed.comm import connect
+
+    async def shake():
+        comm = await connect(address, timeout=CONNECT_TIMEOUT_S)
+        await comm.close()
+
     with _quiet():
         try:
-            return distributed.Client(address, timeout=CONNECT_TIMEOUT_S, set_as_default=False)
-        except (OSError, TimeoutError) as exc:
-            raise ValueError(f"cannot reach the Dask scheduler {address} within {CONNECT_TIMEOUT_S:g} s "
-                             f"({_error_text(exc)})") from None
+            asyncio.run(asyncio.wait_for(shake(), CONNECT_TIMEOUT_S + 1.0))
+        except Exception as exc:            # whatever the far end does wrong, one error
+            raise ValueError(f"no Dask scheduler answered at {address} (connect timeout {CONNECT_TIMEOUT_S:g} s): "
+                             f"{_error_text(exc)}") from None
+
+
+def _connect(address: str):
+    _probe(address)
+    distributed = _import_distributed()
+    with _quiet():
+        return distributed.Client(address, timeout=CONNECT_TIMEOUT_S, set_as_default=False)
 
 
 def check_target(target) -> None:
@@ -189,7 +210,7 @@ def check_target(target) -> None:
         except ImportError:
             raise ValueError(f"--dask {target} needs the packages {DASK_PACKAGES}") from None
     elif target != "local":
-        _connect(target).close()
+        _probe(target)
 
 
 def jobqueue_cluster(config: dict):
@@ -202,6 +223,7 @@ def jobqueue_cluster(config: dict):
     kw = {k: v for k, v in config.items() if k not in ("kind", "jobs")}
     kw.setdefault("processes", 1)
     kw["shebang"] = "#!/usr/bin/env bash"
+    kw["scheduler_options"] = {"dashboard_address": ":0"}
     cls = dask_jobqueue.SLURMCluster if config["kind"] == "slurm" else dask_jobqueue.PBSCluster
     return cls(**kw)
 
@@ -219,7 +241,7 @@ def open_engine(target=None, jobs: int = 1):
     try:
         if target == "local":
             cluster = distributed.LocalCluster(n_workers=max(1, int(jobs)), threads_per_worker=1, processes=True,
-                                               dashboard_address=None)
+                                               dashboard_address=":0")     # any free port: no clash with another
             client = distributed.Client(cluster, set_as_default=False)
             what = f"on a Dask LocalCluster of {max(1, int(jobs))} workers"
         elif isinstance(target, Path):
