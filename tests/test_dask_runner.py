@@ -276,3 +276,48 @@ def test_a_running_scheduler_answers_the_check(threads_cluster):
     assert address.startswith("tcp://")
     assert runner.parse_target(address) == address
     runner.check_target(address)
+
+
+def test_cli_marks_the_report_and_names_each_failed_run(monkeypatch, tmp_path, capsys):
+    """The loop's CLI with a stand-in DEM (the reduced model) failing on the 10 C/min curve: exit 2,
+    one ERROR line naming the failed run; report.md says the DEM stage failed, listing the run with
+    its folder and error, and keeps the reduced model's numbers."""
+    from liggghts_sinter.loop import confirm
+    from liggghts_sinter.loop.calibrate import predict
+
+    def fake_dem(task):
+        if task.curve.label == "10 C/min":
+            raise RuntimeError("LIGGGHTS failed (exit 1): ERROR: lost atoms")
+        system = load_dataset(ALUMINA_DS).system()
+        return predict(task.curve, system, task.values, task.effects)[["time_s", "relative_density"]], 0.0, 0.0, 0
+
+    monkeypatch.setattr(confirm, "_run_dem", fake_dem)
+    monkeypatch.setattr(confirm, "_specimen", lambda folder, *a, **k: Path(folder))
+    out = tmp_path / "loop"
+    assert cli(["loop", str(ALUMINA_DS), "--out", str(out), "--fit", "5,10", "--validate", "20", "--max-nfev", "40",
+                "--max-effects", "0", "--validate-blocks", "0", "--dem-refit", "0", "--dem-seeds", "1"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    folder = out / "dem" / "before" / "map_10_C_min"
+    assert len(err) == 1 and err[0].startswith("ERROR: the loop's DEM stage failed") and \
+        f"1 of 2 DEM runs failed" in err[0] and str(folder) in err[0], err
+    text = (out / "report.md").read_text()
+    assert "## DEM stage failed" in text and "The numbers of this report are the reduced model's." in text
+    assert f"- before map '10 C/min' (`{folder}`): `RuntimeError: LIGGGHTS failed (exit 1): ERROR: lost atoms`" in text
+
+
+@pytest.mark.parametrize("kind", ["slurm", "pbs"])
+def test_example_cluster_files_and_the_docs_name_every_key(kind):
+    """examples/cluster/*.toml are valid configs whose job script asks for their cores and
+    walltime, and docs/cluster.md's table has a row for every key of the [cluster] table."""
+    path = REPO / "examples" / "cluster" / f"{kind}.toml"
+    config = runner.read_cluster_config(path)
+    cluster = runner.jobqueue_cluster(config)
+    try:
+        script = cluster.job_script()
+    finally:
+        cluster.close()
+    assert f"--nthreads {config['cores']}" in script and config["walltime"] in script
+    assert all(line in script for line in config["job_script_prologue"])
+    rows = [line for line in (REPO / "docs" / "cluster.md").read_text().splitlines() if line.startswith("| `")]
+    documented = {line.split("`")[1] for line in rows}
+    assert documented >= set(runner.CLUSTER_KEYS), set(runner.CLUSTER_KEYS) - documented

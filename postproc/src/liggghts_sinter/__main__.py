@@ -604,6 +604,9 @@ def _loop(args) -> int:
             if given:
                 raise ValueError(f"{', '.join(given)} {'applies' if len(given) == 1 else 'apply'} to the DEM stage, which "
                                  "--dem-confirm 0 leaves out")
+        if args.dask not in (None, "local") and args.dem_jobs != 2:
+            raise ValueError(f"--dem-jobs does not apply with --dask {args.dask}: the cluster's workers set how many "
+                             "DEM runs go at a time (docs/cluster.md)")
         Path(args.out).mkdir(parents=True, exist_ok=True)    # checked writable at parse time
         ds = load_dataset(args.dataset)
         if args.dem_confirm > 0:                     # before the search: the DEM stage needs the binary
