@@ -301,12 +301,14 @@ def test_every_path_is_checked_before_any_work(tmp_path, no_work, data):
 
 @SETTINGS
 @given(kind=st.sampled_from(["binary", "bom", "empty", "folder", "text", "cut"]), junk=st.binary(max_size=64),
-       which=st.sampled_from(["material", "dataset"]))
+       which=st.sampled_from(["material", "dataset", "cluster"]))
 def test_toml_files_that_are_not_what_they_should_be(kind, junk, which):
-    """a material table or dataset description that is binary, empty, a folder, cut off or other
-    text: one line naming the file; a byte-order mark before a valid file is no problem"""
-    source = NIAL if which == "material" else ALUMINA_DS / "dataset.toml"
-    load = materials.load if which == "material" else load_dataset
+    """a material table, dataset description or cluster config that is binary, empty, a folder,
+    cut off or other text: one line naming the file; a byte-order mark before a valid file is no problem"""
+    from liggghts_sinter.loop.runner import read_cluster_config
+    source = {"material": NIAL, "dataset": ALUMINA_DS / "dataset.toml",
+              "cluster": REPO / "examples" / "cluster" / "slurm.toml"}[which]
+    load = {"material": materials.load, "dataset": load_dataset, "cluster": read_cluster_config}[which]
     with tempfile.TemporaryDirectory() as d:
         path = Path(d) / "f.toml"
         text = source.read_bytes().replace(b"../../materials/", (REPO / "examples/materials").as_posix().encode() + b"/")

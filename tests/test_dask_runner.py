@@ -257,7 +257,7 @@ def test_bad_dask_target_gives_one_error_line(tmp_path, capsys, target, words):
 
 def test_unreachable_scheduler_fails_in_bounded_time(tmp_path, capsys, monkeypatch):
     """A port nobody listens on: one ERROR line within the connect timeout (here 1 s), before the
-    loop's search; --dask without the DEM stage is refused."""
+    loop's search; --dask without the DEM stage, --dem-jobs with a scheduler are refused."""
     monkeypatch.setattr(runner, "CONNECT_TIMEOUT_S", 1.0)
     t0 = time.perf_counter()
     assert cli(["loop", str(ALUMINA_DS), "--out", str(tmp_path / "o"), "--dask", "tcp://127.0.0.1:9"]) == 2
@@ -269,6 +269,10 @@ def test_unreachable_scheduler_fails_in_bounded_time(tmp_path, capsys, monkeypat
     assert cli(["loop", str(ALUMINA_DS), "--out", str(tmp_path / "o"), "--dem-confirm", "0", "--dask", "local"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--dask applies to the DEM stage, which --dem-confirm 0 leaves out" in err[0], err
+    assert cli(["loop", str(ALUMINA_DS), "--out", str(tmp_path / "o"), "--dem-jobs", "4", "--dask", "tcp://127.0.0.1:9"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["ERROR: --dem-jobs does not apply with --dask tcp://127.0.0.1:9: the cluster's workers set how many "
+                   "DEM runs go at a time (docs/cluster.md)"], err
 
 
 def test_a_running_scheduler_answers_the_check(threads_cluster):
