@@ -570,6 +570,7 @@ def _loop_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _loop(args) -> int:
+    from .loop.calibration import write_calibration
     from .loop.dataset import load_dataset
     from .loop.report import write_report
     from .loop.select import run_loop
@@ -600,6 +601,7 @@ def _loop(args) -> int:
                        effects="all" if args.effects == ["all"] else args.effects, max_effects=args.max_effects,
                        max_nfev=args.max_nfev, blocks=args.validate_blocks,
                        posterior={"steps": args.posterior} if args.posterior > 0 else None)
+        write_calibration(res, Path(args.out) / "calibration.json")     # a failed fit's marked failed
         failed = [p for p in res.final.problems if p.startswith("not converged")]
         if failed:                  # a fit that did not converge is no result: marked, no DEM stage on it
             path = write_report(res, args.out, ["## The fit failed", "", f"{failed[0]}: the numbers of this report "
@@ -634,11 +636,56 @@ def _loop(args) -> int:
     return 0
 
 
+def _predict_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("calibration", type=_in_file("calibration file (calibration.json of liggghts-sinter loop --out)"),
+                   metavar="CALIBRATION", help="calibration.json written by liggghts-sinter loop")
+    p.add_argument("--program", type=_in_file("furnace program (PROGRAM.toml)"), required=True, metavar="PROGRAM.toml",
+                   help="the furnace program to predict: a dataset curve's program keys (docs/predict.md)")
+    p.add_argument("--out", type=_out_dir, required=True, help="output folder (predict.csv, predict.png)")
+    p.add_argument("--draws", type=_Range(20, 100000, integer=True), default=200,
+                   help="parameter draws of the bands (default 200; at least 20 for 5-95 %% percentiles)")
+    p.add_argument("--seed", type=_Range(0, 2 ** 32 - 1, integer=True), default=0, help="seed of the draws (default 0)")
+    p.add_argument("--measured", type=_in_file("measured curve CSV (temperature_C, relative_density[, time_s])"),
+                   metavar="CSV", help="a measured curve of this program: drawn, and the share of its points in the "
+                                       "bands reported (predict_measured.csv)")
+
+
+def _predict(args) -> int:
+    from .loop.calibration import coverage, load_calibration, measured_on_program, read_program
+    from .plotting.common import write_figure
+    from .plotting.predict_figure import plot_forecast
+    try:
+        cal = load_calibration(args.calibration)
+        schedule = read_program(args.program)
+        Path(args.out).mkdir(parents=True, exist_ok=True)        # checked writable at parse time
+        measured = measured_on_program(args.measured, args.program, schedule) if args.measured else None
+        table = cal.forecast(schedule, draws=args.draws, seed=args.seed)
+        cover = None
+        if measured is not None:
+            at = cal.forecast(schedule, draws=args.draws, seed=args.seed, times_s=measured.time_s.to_numpy())
+            cover = coverage(at, measured.relative_density)
+            at.insert(3, "measured", measured.relative_density.to_numpy())
+            at.to_csv(Path(args.out) / "predict_measured.csv", index=False)
+        csv, _ = write_figure(table, args.out, "predict", lambda t, png: plot_forecast(t, png, measured))
+    except (ValueError, OSError) as exc:
+        return _fail(exc)
+    end = table.iloc[-1]
+    print(f"{csv}, .png: {table.attrs['draws']} draws ({table.attrs['source']}); at the end relative density "
+          f"{end.relative_density_fit:.4f} (band {end.relative_density_pred_p05:.4f} .. {end.relative_density_pred_p95:.4f}), "
+          f"grain size {end.grain_size_um_fit:.3g} um")
+    if cover is not None:
+        print(f"measured {args.measured}: {cover['predictive']:.0%} of its {cover['n']} points inside the 5-95 % "
+              f"predictive band, {cover['parameter']:.0%} inside the parameter band; RMSE of the fit's curve "
+              f"{cover['rmse_fit']:.4f}")
+    return 0
+
+
 SUBCOMMANDS = {"generate": (_generate_arguments, _generate), "pair": (_pair_arguments, _pair),
                "sizes": (_sizes_arguments, _sizes), "report": (_report_arguments, _report),
                "fig": (_fig_arguments, _fig), "compare": (_compare_arguments, _compare),
                "vtk": (_vtk_arguments, _vtk), "watch": (_watch_arguments, _watch),
-               "materials": (_materials_arguments, _materials), "loop": (_loop_arguments, _loop)}
+               "materials": (_materials_arguments, _materials), "loop": (_loop_arguments, _loop),
+               "predict": (_predict_arguments, _predict)}
 
 
 class _Parser(argparse.ArgumentParser):

@@ -17,8 +17,8 @@ from pydantic import BaseModel, BeforeValidator, ConfigDict, ValidationError
 from .bounds import MAX_PRESSURE_MPA, MAX_TEMPERATURE_C, PAIR_CONSTANTS, ZERO_C_K
 
 __all__ = ["Num", "validate", "column_values", "MaterialSintering", "MaterialContact", "ParticleType", "WallType",
-           "PairEntry", "DatasetTable", "CurveTable", "DilatometerTable", "Segment", "MEASURED", "SIZES",
-           "TEMPERATURE_C", "RELATIVE_DENSITY", "DIAMETER_UM"]
+           "PairEntry", "DatasetTable", "ProgramTable", "ProgramFile", "CurveTable", "DilatometerTable", "Segment",
+           "MEASURED", "SIZES", "TEMPERATURE_C", "RELATIVE_DENSITY", "DIAMETER_UM"]
 
 
 def _g(x: float) -> str:
@@ -240,11 +240,9 @@ class Segment(BaseModel):
     pressure_MPa: _field(PRESSURE_MPA) | None = None
 
 
-class CurveTable(BaseModel):
+class ProgramTable(BaseModel):
+    """The furnace program of one curve: a ramp, a hold, segments or a measured record."""
     model_config = _STRICT
-    file: Text
-    label: Text | None = None
-    green_density: _field(GREEN_DENSITY) | None = None
     T_start_C: _field(TEMPERATURE_C) | None = None
     T_end_C: _field(TEMPERATURE_C) | None = None
     rate_K_per_min: _field(RATE_K_PER_MIN) | None = None
@@ -253,6 +251,17 @@ class CurveTable(BaseModel):
     segments: list[Segment] | None = None
     program: Literal["measured"] | None = None
     program_tolerance_K: num(0, 100, lo_open=True, unit="K") | None = None
+
+
+class ProgramFile(ProgramTable):
+    """A program file (``liggghts-sinter predict --program``): a program, its record's CSV."""
+    file: Text | None = None
+
+
+class CurveTable(ProgramTable):
+    file: Text
+    label: Text | None = None
+    green_density: _field(GREEN_DENSITY) | None = None
     dilatometer: DilatometerTable | None = None
     max_points: num(3, 1e7, integer=True) | None = None
 

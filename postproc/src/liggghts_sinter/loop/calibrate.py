@@ -29,8 +29,8 @@ from .dataset import DEFAULT_NOISE
 from .measurement import apply_measurement
 from .params import PAIR_PARAMS, TABLE_KEY
 
-__all__ = ["Model", "Fit", "calibrate", "calibrate_best", "assess", "predict", "effects_of", "default_params",
-           "start_values", "parameter_bounds", "DEFAULT_NOISE", "reference_temperature_K", "SEP"]
+__all__ = ["Model", "Fit", "calibrate", "calibrate_best", "assess", "predict", "predict_program", "effects_of",
+           "default_params", "start_values", "parameter_bounds", "DEFAULT_NOISE", "reference_temperature_K", "SEP"]
 
 DEFAULT_FIT = ("dH_gb", "log10_dD0_ref", "green_density")
 SEP = "__"                     # effect parameter names: EFFECT__PARAM
@@ -63,6 +63,7 @@ class Fit:
     n_eff: float | None = None            # independent points of the residual (A59), set by the loop
     stderr_widened: dict | None = None    # stderr * sqrt(n / n_eff), set by the loop
     posterior: dict | None = None         # name -> (median, half 16-84 % range), emcee
+    samples: pd.DataFrame | None = None  # emcee's flat chain (burn-in dropped), one column per fitted parameter
     prior_chi2: float = 0.0               # the declared values' terms (A76)
     problems: list = field(default_factory=list)       # why the fit did not work (empty: it did)
     unidentified: dict = field(default_factory=dict)   # parameter -> why the data do not fix it
@@ -181,15 +182,22 @@ def _fixed_value(dataset, effect: str, p: str, spec: dict) -> float:
 def predict(curve, system, values: dict, effects: dict, times_s=None) -> pd.DataFrame:
     """The measured curve as the model (forward model, then measurement effects) predicts it at
     the curve's times (or ``times_s``)."""
+    t = curve.data.time_s.to_numpy() if times_s is None else times_s
+    return predict_program(curve.schedule, system, values, effects, t, getattr(curve, "green_density", None))
+
+
+def predict_program(schedule, system, values: dict, effects: dict, times_s, green_density: float | None = None) -> pd.DataFrame:
+    """A curve of ``schedule`` as the model (forward model, then measurement effects) predicts it
+    at ``times_s``; ``green_density``: the curve's own (default the system's, i.e. the dataset's)."""
     from .reduced import simulate_reduced
     forward = {k: v for k, v in effects.items() if k not in _measurement_names()}
     params = {k: v for k, v in values.items() if SEP not in k}
     # a curve's own green density moves with the fitted one (a shift common to every curve)
     g_ref = system.green_density
-    params["green_density"] = getattr(curve, "green_density", g_ref) + params.get("green_density", g_ref) - g_ref
-    t = curve.data.time_s.to_numpy() if times_s is None else np.asarray(times_s, float)
-    model = simulate_reduced(curve.schedule, system, params, effects=forward or None, times_s=t)
-    return apply_measurement(model, effects, float(curve.schedule.temperature_C(0.0)))
+    g = g_ref if green_density is None else green_density
+    params["green_density"] = g + params.get("green_density", g_ref) - g_ref
+    model = simulate_reduced(schedule, system, params, effects=forward or None, times_s=np.asarray(times_s, float))
+    return apply_measurement(model, effects, float(schedule.temperature_C(0.0)))
 
 
 def _measurement_names() -> set:
@@ -360,6 +368,7 @@ def calibrate(dataset, curves, model: Model, start: dict, system=None, noise: fl
         mc = mini.minimize(method="emcee", params=res.params, is_weighted=True, progress=False,
                            **{"steps": 300, "nwalkers": max(16, 2 * res.nvarys + 2), "burn": 100, "seed": 1,
                               **posterior})
+        fit.samples = mc.flatchain[list(mc.var_names)].reset_index(drop=True)
         fit.posterior = {k: (float(np.median(mc.flatchain[k])),
                              float(0.5 * np.diff(np.percentile(mc.flatchain[k], [16, 84]))[0]))
                          for k in mc.var_names}

@@ -20,8 +20,8 @@ from .. import schema
 from ..readers.dilatometer import read_dilatometer
 from ..readers.measured import read_measured_curve
 
-__all__ = ["Curve", "Dataset", "load_dataset", "DATASET_KEYS", "CURVE_KEYS", "DILATOMETER_KEYS", "DATA_KINDS",
-           "MAX_POINTS", "DEFAULT_NOISE"]
+__all__ = ["Curve", "Dataset", "load_dataset", "curve_program", "on_schedule", "DATASET_KEYS", "CURVE_KEYS",
+           "PROGRAM_KEYS", "DILATOMETER_KEYS", "DATA_KINDS", "MAX_POINTS", "DEFAULT_NOISE"]
 
 DEFAULT_NOISE = 0.005          # 1-sigma of a point when nothing else says (digitised, A59)
 MAX_POINTS = 400               # points of a curve fitted at most (evenly in time, A75)
@@ -57,6 +57,8 @@ DILATOMETER_KEYS = {"L0_mm": (True, "initial specimen length [mm]"),
                     "alpha_per_K": (False, "thermal expansion to subtract, L0 alpha (T - T_first) [1/K] (default 0: none)"),
                     "baseline": (False, "calibration run of the instrument (temperature, dL) to subtract")}
 _RAMP_KEYS = ("T_end_C", "rate_K_per_min", "hold_min")
+#: the keys of a curve that are its furnace program (schema.ProgramTable; also a program file's)
+PROGRAM_KEYS = tuple(schema.ProgramTable.model_fields)
 
 
 @dataclass(eq=False)          # a curve is itself: compared by identity, never by its data
@@ -226,11 +228,11 @@ def _curve(path: Path, where: str, c: dict, data_dir: Path, green: float) -> Cur
                         if alpha or base else "no expansion correction: an expansion left in is a candidate effect") + ")")
     else:
         data = read_measured_curve(csv)
-    schedule, kind, rate = _program(path, where, c, data)
+    schedule, kind, rate = curve_program(path, where, c, data)
     if kind == "measured":
         notes.append(f"program: the measured record, followed within {schedule.record_tolerance_K:.2g} K "
                      f"({schedule.temperature_points[0].size} breakpoints from {len(data)} rows)")
-    data = _on_schedule(data, csv, path, label, schedule, kind, "pressure_MPa" in _columns(csv))
+    data = on_schedule(data, csv, path, label, schedule, kind, "pressure_MPa" in _columns(csv))
     n_max = c.get("max_points", MAX_POINTS)
     if len(data) > n_max:
         t = data.time_s.to_numpy()
@@ -247,8 +249,10 @@ def _columns(csv: Path) -> list[str]:
         return []
 
 
-def _program(path: Path, where: str, c: dict, data: pd.DataFrame):
-    """(Schedule, kind, first ramp rate) of a curve's program keys."""
+def curve_program(path: Path, where: str, c: dict, data: pd.DataFrame | None):
+    """(Schedule, kind, first ramp rate) of a curve's program keys (checked by schema.ProgramTable);
+    ``data``: the curve's rows (time_s, temperature_C, pressure_MPa), the program of ``program =
+    "measured"``, or None where there is no record. ValueError names ``path`` and ``where``."""
     from .schedule import Schedule
     has = lambda *keys: [k for k in keys if k in c]   # noqa: E731
     p0 = c.get("pressure_MPa", 0.0)
@@ -262,7 +266,8 @@ def _program(path: Path, where: str, c: dict, data: pd.DataFrame):
                 raise ValueError(f"program = \"measured\" takes the program from the record: remove {', '.join(clash)}")
             return _measured(path, where, c, data)
         if "T_start_C" not in c:
-            if "program_tolerance_K" in c or (data.time_s.notna().all() and not has("segments", *_RAMP_KEYS)):
+            if data is not None and ("program_tolerance_K" in c or (data.time_s.notna().all()
+                                                                    and not has("segments", *_RAMP_KEYS))):
                 return _measured(path, where, c, data)
             raise ValueError("needs a program: T_start_C with T_end_C and rate_K_per_min (a ramp), T_start_C with "
                              "hold_min (isothermal), T_start_C with segments, or program = \"measured\" (a CSV with time_s)")
@@ -295,6 +300,8 @@ def _program(path: Path, where: str, c: dict, data: pd.DataFrame):
 
 def _measured(path: Path, where: str, c: dict, data: pd.DataFrame):
     from .schedule import Schedule
+    if data is None:
+        raise ValueError("program = \"measured\" needs the record: file = \"RECORD.csv\" (time_s, temperature_C)")
     if data.time_s.isna().any():
         raise ValueError("program = \"measured\" needs a time_s column in the CSV")
     tol = c.get("program_tolerance_K")
@@ -307,7 +314,7 @@ def _measured(path: Path, where: str, c: dict, data: pd.DataFrame):
     return s, "measured", rate
 
 
-def _on_schedule(df: pd.DataFrame, csv: Path, desc: Path, label: str, schedule, kind: str, has_pressure: bool) -> pd.DataFrame:
+def on_schedule(df: pd.DataFrame, csv: Path, desc: Path, label: str, schedule, kind: str, has_pressure: bool) -> pd.DataFrame:
     """Fill in the process time of points without one (on a rising program) and check that the
     program covers every point: its duration, its temperature (within 5 K), its pressure."""
     df = df.copy()

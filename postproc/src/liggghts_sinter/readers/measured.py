@@ -7,11 +7,14 @@ import pandas as pd
 from .. import schema
 from .common import ReadError, read_csv_text
 
-__all__ = ["read_measured", "read_measured_curve", "DEFAULT_MEASURED_ERR", "MEASURED_COLUMNS"]
+__all__ = ["read_measured", "read_measured_curve", "read_furnace_record", "DEFAULT_MEASURED_ERR",
+           "MEASURED_COLUMNS", "RECORD_COLUMNS"]
 
 DEFAULT_MEASURED_ERR = 0.005     # error bar of a point when the CSV gives none
 #: columns of a measured densification curve: required, then optional (absent pressure = pressureless)
 MEASURED_COLUMNS = {"required": ("temperature_C", "relative_density"), "optional": ("time_s", "pressure_MPa")}
+#: columns of a furnace record (a program to predict, no density needed)
+RECORD_COLUMNS = {"required": ("time_s", "temperature_C"), "optional": ("pressure_MPa",)}
 
 
 def read_measured(path, heating_rate_C_per_min: float | None = None, T_start_C: float | None = None,
@@ -54,6 +57,28 @@ def read_measured(path, heating_rate_C_per_min: float | None = None, T_start_C: 
     return out
 
 
+def read_furnace_record(path) -> pd.DataFrame:
+    """A measured furnace record (the program of a curve to predict): columns ``time_s``,
+    ``temperature_C`` and optionally ``pressure_MPa`` (absent: 0). ReadError naming the file and
+    line of a bad value or a time that does not increase."""
+    raw = read_csv_text(path, "furnace record CSV", RECORD_COLUMNS["required"])
+    if len(raw) < 2:
+        raise ReadError(path, 2, "furnace record CSV needs at least two rows (time_s, temperature_C)")
+    cols = [c for c in (*RECORD_COLUMNS["required"], *RECORD_COLUMNS["optional"]) if c in raw]
+    out = {c: schema.column_values(path, c, raw[c], schema.MEASURED[c]) for c in cols}
+    _increasing(path, raw, out["time_s"])
+    if "pressure_MPa" not in out:
+        out["pressure_MPa"] = np.zeros(len(raw))
+    return pd.DataFrame({c: out[c] for c in ("time_s", "temperature_C", "pressure_MPa")})
+
+
+def _increasing(path, raw: pd.DataFrame, t: np.ndarray) -> None:
+    step = np.flatnonzero(np.diff(t) <= 0)
+    if step.size:
+        raise ReadError(path, int(raw.index[step[0] + 1]), f"time_s {t[step[0] + 1]:g} does not increase "
+                                                           f"(previous row {t[step[0]]:g})")
+
+
 def read_measured_curve(path) -> pd.DataFrame:
     """A measured densification curve, strictly checked: columns ``temperature_C``,
     ``relative_density`` and, where known, ``time_s`` and ``pressure_MPa`` (absent: NaN time,
@@ -69,10 +94,7 @@ def read_measured_curve(path) -> pd.DataFrame:
     out = {c: schema.column_values(path, c, raw[c], schema.MEASURED[c]) for c in cols}
     rho = out["relative_density"]
     if "time_s" in out:
-        step = np.flatnonzero(np.diff(out["time_s"]) <= 0)
-        if step.size:
-            raise ReadError(path, int(raw.index[step[0] + 1]), f"time_s {out['time_s'][step[0] + 1]:g} does not increase "
-                                                   f"(previous row {out['time_s'][step[0]]:g})")
+        _increasing(path, raw, out["time_s"])
     else:
         out["time_s"] = np.full(len(rho), np.nan)
     if "pressure_MPa" not in out:
