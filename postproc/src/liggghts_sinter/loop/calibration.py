@@ -105,6 +105,7 @@ class Calibration:
     bounds: dict                  # varied parameter -> (lower, upper)
     residual_sigma: float         # sqrt(rss / (n - k)) of the fitted points [relative density]
     samples: np.ndarray | None = None    # emcee's flat chain, thinned (rows x names)
+    widening: float = 1.0         # n / n_eff of the fitted points (A59): the covariance's factor for correlated points
     stderr: dict = field(default_factory=dict)
     stderr_widened: dict = field(default_factory=dict)
     problems: list = field(default_factory=list)
@@ -114,6 +115,12 @@ class Calibration:
     @property
     def failed(self) -> bool:
         return bool(self.problems)
+
+    @property
+    def draw_covariance(self) -> np.ndarray | None:
+        """The covariance the draws are made of: lmfit's widened by n / n_eff (A59), as the
+        loop's widened 1-sigma."""
+        return None if self.covariance is None else self.covariance * self.widening
 
     @functools.cached_property
     def system(self):
@@ -132,13 +139,13 @@ class Calibration:
 
     def parameter_draws(self, n: int, seed: int = 0) -> list[dict]:
         """``n`` full values dicts: rows of the posterior samples when there are any, else draws of
-        a normal distribution of the covariance about the fit's values, clipped to the bounds."""
+        a normal distribution of :attr:`draw_covariance` about the fit's values, clipped to the bounds."""
         rng = np.random.default_rng(seed)
         if self.samples is not None:
             rows = self.samples[rng.choice(len(self.samples), size=n, replace=n > len(self.samples))]
         elif self.covariance is not None:
             mean = np.array([self.values[k] for k in self.names])
-            rows = rng.multivariate_normal(mean, self.covariance, size=n, method="eigh")
+            rows = rng.multivariate_normal(mean, self.draw_covariance, size=n, method="eigh")
             lo, hi = (np.array([self.bounds[k][i] for k in self.names]) for i in (0, 1))
             rows = np.clip(rows, lo, hi)
         else:
@@ -148,7 +155,8 @@ class Calibration:
 
     @property
     def draws_source(self) -> str:
-        return "posterior samples (emcee)" if self.samples is not None else "normal of the fit's covariance"
+        return "posterior samples (emcee)" if self.samples is not None else \
+            f"normal of the fit's covariance widened by n/n_eff = {self.widening:.3g}"
 
     def forecast(self, schedule, draws: int = 200, seed: int = 0, times_s=None) -> pd.DataFrame:
         """:data:`FORECAST_COLUMNS` of ``schedule``: the curve at the fit's values (``_fit``), the
@@ -239,6 +247,8 @@ def load_calibration(path, accept_failed: bool = False) -> Calibration:
         model = Model(tuple(doc["model"]["params"]), tuple(doc["model"]["effects"]))
         bounds = {k: tuple(map(float, doc["bounds"][k])) for k in names}
         sigma = float(doc["residual_sigma"])
+        n_eff = doc.get("n_eff")
+        widening = max(1.0, float(doc["n_points"]) / float(n_eff)) if n_eff else 1.0
         dpath, dname = Path(doc["dataset"]["path"]), doc["dataset"]["name"]
     except (KeyError, TypeError, ValueError) as exc:
         _refuse(path, f"bad contents: {exc!s}" if not isinstance(exc, KeyError) else f"missing key {exc}")
@@ -257,7 +267,7 @@ def load_calibration(path, accept_failed: bool = False) -> Calibration:
         was = doc["dataset"]
         _refuse(path, f"its dataset {dpath} has changed {', '.join(changed)} since the calibration "
                       f"({', '.join(f'{k} {was[k]!r} -> {now[k]!r}' for k in changed)}): calibrate again")
-    return Calibration(ds, model, values, names, cov, bounds, sigma, samples, stderr=dict(doc["stderr"]),
+    return Calibration(ds, model, values, names, cov, bounds, sigma, samples, widening, stderr=dict(doc["stderr"]),
                        stderr_widened=dict(doc.get("stderr_widened") or {}), problems=list(doc["problems"]),
                        fit_curves=tuple(doc.get("fit_curves", ())), path=path)
 
