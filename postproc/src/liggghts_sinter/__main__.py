@@ -522,7 +522,7 @@ def _names(text: str) -> list[str]:
 def _loop_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("dataset", type=_in_file("dataset description"), metavar="DATASET.toml",
                    help="dataset description (e.g. examples/measured/alumina/dataset.toml)")
-    p.add_argument("--out", type=_out_dir, required=True, help="output folder (report.md, figures, CSVs)")
+    p.add_argument("--out", type=_out_dir, required=True, help="output folder (report.md, calibration.json, figures, CSVs)")
     p.add_argument("--fit", type=_names, metavar="CURVES",
                    help="curves to calibrate on, by label or (where unique) heating rate, e.g. 5,20 (default: all but "
                         "the middle rate of three or more curves, else all)")

@@ -21,7 +21,7 @@ import pandas as pd
 
 from .. import schema
 from .calibrate import Model, effects_of, predict_program
-from .dataset import CURVE_KEYS, Dataset, curve_program, load_dataset, on_schedule
+from .dataset import CURVE_KEYS, Dataset, _columns, curve_program, load_dataset, on_schedule
 
 __all__ = ["Calibration", "write_calibration", "load_calibration", "read_program", "measured_on_program",
            "coverage", "program_times", "FORMAT", "VERSION", "MAX_SAMPLES", "FORECAST_COLUMNS", "BAND"]
@@ -250,7 +250,7 @@ def load_calibration(path, accept_failed: bool = False) -> Calibration:
         n_eff = doc.get("n_eff")
         widening = max(1.0, float(doc["n_points"]) / float(n_eff)) if n_eff else 1.0
         dpath, dname = Path(doc["dataset"]["path"]), doc["dataset"]["name"]
-    except (KeyError, TypeError, ValueError) as exc:
+    except (KeyError, TypeError, ValueError, AttributeError) as exc:
         _refuse(path, f"bad contents: {exc!s}" if not isinstance(exc, KeyError) else f"missing key {exc}")
     if not all(np.isfinite(list(values.values()))) or not np.isfinite(sigma) or \
             (cov is not None and not np.all(np.isfinite(cov))) or (samples is not None and not np.all(np.isfinite(samples))):
@@ -317,8 +317,7 @@ def measured_on_program(csv, program_path, schedule) -> pd.DataFrame:
     except ReadError as exc:
         raise ValueError(str(exc)) from None
     kind = "measured" if schedule.record_tolerance_K is not None else "ramp"
-    has_pressure = "pressure_MPa" in pd.read_csv(csv, nrows=0, comment="#").columns
-    return on_schedule(df, csv, Path(program_path), csv.stem, schedule, kind, has_pressure)
+    return on_schedule(df, csv, Path(program_path), csv.stem, schedule, kind, "pressure_MPa" in _columns(csv))
 
 
 def coverage(band: pd.DataFrame, measured) -> dict:

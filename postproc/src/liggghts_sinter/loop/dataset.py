@@ -21,7 +21,7 @@ from ..readers.dilatometer import read_dilatometer
 from ..readers.measured import read_measured_curve
 
 __all__ = ["Curve", "Dataset", "load_dataset", "curve_program", "on_schedule", "DATASET_KEYS", "CURVE_KEYS",
-           "PROGRAM_KEYS", "DILATOMETER_KEYS", "DATA_KINDS", "MAX_POINTS", "DEFAULT_NOISE"]
+           "DILATOMETER_KEYS", "DATA_KINDS", "MAX_POINTS", "DEFAULT_NOISE"]
 
 DEFAULT_NOISE = 0.005          # 1-sigma of a point when nothing else says (digitised, A59)
 MAX_POINTS = 400               # points of a curve fitted at most (evenly in time, A75)
@@ -57,8 +57,6 @@ DILATOMETER_KEYS = {"L0_mm": (True, "initial specimen length [mm]"),
                     "alpha_per_K": (False, "thermal expansion to subtract, L0 alpha (T - T_first) [1/K] (default 0: none)"),
                     "baseline": (False, "calibration run of the instrument (temperature, dL) to subtract")}
 _RAMP_KEYS = ("T_end_C", "rate_K_per_min", "hold_min")
-#: the keys of a curve that are its furnace program (schema.ProgramTable; also a program file's)
-PROGRAM_KEYS = tuple(schema.ProgramTable.model_fields)
 
 
 @dataclass(eq=False)          # a curve is itself: compared by identity, never by its data
