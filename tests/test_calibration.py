@@ -249,6 +249,19 @@ def test_predict_cli(calibration_file, tmp_path, capsys):
     np.testing.assert_allclose(m.measured, pd.read_csv(ALUMINA / "alumina_10Cpm.csv").relative_density)
 
 
+def test_predict_names_an_extrapolation(calibration_file, tmp_path, capsys):
+    """Fitted on 1000 -> 1525 degC without pressure: a program to 1600 degC at 30 MPa leaves both."""
+    (tmp_path / "p.toml").write_text("T_start_C = 1000.0\nT_end_C = 1600.0\nrate_K_per_min = 10.0\npressure_MPa = 30.0\n")
+    assert cli(["predict", str(calibration_file), "--program", str(tmp_path / "p.toml"), "--out", str(tmp_path / "f"),
+                "--draws", "20"]) == 0
+    notes = [line for line in capsys.readouterr().out.splitlines() if line.startswith("note: ")]
+    assert len(notes) == 2
+    assert "(1000 .. 1600 degC) leave the fitted curves' (1000 .. 1525 degC)" in notes[0]
+    assert "(30 .. 30 MPa) leave the fitted curves' (0 .. 0 MPa)" in notes[1]
+    cal = load_calibration(calibration_file)
+    assert cal.outside(cal.dataset.curve("10 C/min").schedule) == []
+
+
 @pytest.mark.parametrize("argv, words", [
     (lambda c, p, d: ["predict", str(d / "none.json"), "--program", p, "--out", str(d / "f")], ["no such file"]),
     (lambda c, p, d: ["predict", str(ALUMINA / "dataset.toml"), "--program", p, "--out", str(d / "f")], ["not JSON"]),

@@ -673,6 +673,8 @@ def _predict(args) -> int:
     print(f"{csv}, .png: {table.attrs['draws']} draws ({table.attrs['source']}); at the end relative density "
           f"{end.relative_density_fit:.4f} (band {end.relative_density_pred_p05:.4f} .. {end.relative_density_pred_p95:.4f}), "
           f"grain size {end.grain_size_um_fit:.3g} um")
+    for note in cal.outside(schedule):
+        print(f"note: {note}: the forecast extrapolates there")
     if cover is not None:
         print(f"measured {args.measured}: {cover['predictive']:.0%} of its {cover['n']} points inside the 5-95 % "
               f"predictive band, {cover['parameter']:.0%} inside the parameter band; RMSE of the fit's curve "

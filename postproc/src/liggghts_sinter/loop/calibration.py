@@ -153,6 +153,26 @@ class Calibration:
                              "(the loop with --posterior STEPS samples it)")
         return [dict(self.values, **{k: float(x) for k, x in zip(self.names, row)}) for row in rows]
 
+    def outside(self, schedule) -> list[str]:
+        """Sentences: where ``schedule`` leaves the fitted curves' temperatures and pressures (the
+        forecast extrapolates there)."""
+        fitted = [c for c in self.dataset.curves if c.label in self.fit_curves]
+        if not fitted:
+            return []
+        T = [c.schedule.temperature_points[1] for c in fitted]
+        P = [c.schedule.pressure_points[1] for c in fitted]
+        lo, hi = min(x.min() for x in T), max(x.max() for x in T)
+        p_lo, p_hi = min(x.min() for x in P), max(x.max() for x in P)
+        t, p = schedule.temperature_points[1], schedule.pressure_points[1]
+        out = []
+        if t.max() > hi or t.min() < lo:
+            out.append(f"the program's temperatures ({t.min():g} .. {t.max():g} degC) leave the fitted curves' "
+                       f"({lo:g} .. {hi:g} degC)")
+        if p.max() > p_hi or p.min() < p_lo:
+            out.append(f"the program's pressures ({p.min():g} .. {p.max():g} MPa) leave the fitted curves' "
+                       f"({p_lo:g} .. {p_hi:g} MPa)")
+        return out
+
     @property
     def draws_source(self) -> str:
         return "posterior samples (emcee)" if self.samples is not None else \
