@@ -634,11 +634,80 @@ def _loop(args) -> int:
     return 0
 
 
+def _design_arguments(p: argparse.ArgumentParser) -> None:
+    from .loop.design import MAX_HOLD_MIN, MAX_RATE_K_PER_MIN, MIN_RATE_K_PER_MIN, OBJECTIVES, ROOM_C
+    p.add_argument("calibration", type=_in_file("calibration file (calibration.json of liggghts-sinter loop --out)"),
+                   metavar="CALIBRATION", help="calibration.json written by liggghts-sinter loop")
+    p.add_argument("--target-density", type=_Range(0, 1, lo_open=True, hi_open=True), required=True, metavar="RHO",
+                   help="relative density the schedule must reach, in (0, 1)")
+    p.add_argument("--objective", choices=list(OBJECTIVES), default="time",
+                   help="what is minimised: " + "; ".join(f"{k}: {v}" for k, v in OBJECTIVES.items()) + " (default time)")
+    p.add_argument("--max-temperature", type=_Range(-273.15, 1e4, lo_open=True), metavar="C",
+                   help="highest furnace temperature [degC] (default: the hottest of the calibration's curves; the model "
+                        "is not calibrated beyond)")
+    p.add_argument("--max-grain-size", type=_Range(0, 1e4, lo_open=True), metavar="UM",
+                   help="largest grain size [um] at the end (default: no limit)")
+    p.add_argument("--pressure", type=_Range(0, MAX_PRESSURE_PA / 1e6), default=0.0, metavar="MPA",
+                   help="the press's largest punch pressure [MPa]: the pressure is searched in [0, MPA], held over the "
+                        "schedule (default 0: pressureless)")
+    p.add_argument("--start-temperature", type=_Range(-273.15, 1e4, lo_open=True), default=ROOM_C, metavar="C",
+                   help=f"furnace temperature at the start [degC] (default {ROOM_C:g})")
+    p.add_argument("--max-rate", type=_Range(MIN_RATE_K_PER_MIN, 1e4), default=MAX_RATE_K_PER_MIN, metavar="K_PER_MIN",
+                   help=f"fastest heating rate of the furnace [K/min] (default {MAX_RATE_K_PER_MIN:g}; the search's "
+                        f"slowest is {MIN_RATE_K_PER_MIN:g})")
+    p.add_argument("--max-hold", type=_Range(0, 1e5, lo_open=True), default=MAX_HOLD_MIN, metavar="MIN",
+                   help=f"longest hold [min] (default {MAX_HOLD_MIN:g})")
+    p.add_argument("--draws", type=_Range(20, 100000, integer=True), default=200,
+                   help="parameter draws of the predicted curve's band (default 200)")
+    p.add_argument("--seed", type=_Range(0, 2 ** 32 - 1, integer=True), default=1,
+                   help="seed of the optimiser and the draws (default 1)")
+    p.add_argument("--out", type=_out_dir, required=True,
+                   help="output folder (PROGRAM.toml, curve.csv, curve.png, design.json, design.md)")
+
+
+def _design(args) -> int:
+    from .loop.design import MIN_SPAN_K
+    try:
+        if args.max_temperature is not None and args.max_temperature < args.start_temperature + MIN_SPAN_K:
+            raise ValueError(f"--max-temperature {args.max_temperature:g} degC must be at least {MIN_SPAN_K:g} K above the "
+                             f"start temperature {args.start_temperature:g} degC (--start-temperature)")
+        d, paths = _design_with_calibration(args)
+    except (ValueError, RuntimeError, OSError) as exc:
+        return _fail(exc)
+    if not d.feasible:
+        print(f"ERROR: {d.problems[0]}; {paths['report']} holds the search's best attempt, not a result", file=sys.stderr)
+        return 1
+    print(f"{paths['program']}: ramp {d.constraints.T_start_C:g} -> {d.top_C:.1f} degC at {d.rate_K_per_min:.3g} K/min, "
+          f"hold {d.hold_min:.1f} min, {d.pressure_MPa:.3g} MPa: density {d.density_end:.4f}, grain {d.grain_end_um:.3g} um, "
+          f"total {d.total_min:.1f} min ({d.objective} = {d.objective_value:.4g})")
+    for p in d.problems:
+        print(f"WARNING: {p}", file=sys.stderr)
+    return 0
+
+
+def _design_with_calibration(args):
+    """The design on a loop's calibration (loop/calibration.py): the fit's curve as the model, its
+    parameter draws as the band."""
+    import numpy as np
+    from .loop.calibration import load_calibration
+    from .loop.design import CURVE_POINTS, Constraints, design, write_design
+    cal = load_calibration(args.calibration)
+    hottest = max(float(np.max(c.schedule.temperature_points[1])) for c in cal.dataset.curves)
+    c = Constraints(args.target_density, hottest if args.max_temperature is None else args.max_temperature,
+                    args.start_temperature, args.max_grain_size, args.pressure, args.max_rate, args.max_hold)
+    d = design(lambda s: cal.simulate(s, times_s=np.linspace(0.0, s.end_s, CURVE_POINTS)), c, args.objective,
+               seed=args.seed)
+    Path(args.out).mkdir(parents=True, exist_ok=True)        # checked writable at parse time
+    band = cal.forecast(d.schedule, draws=args.draws, seed=args.seed) if d.feasible else None
+    return d, write_design(d, args.out, band)
+
+
 SUBCOMMANDS = {"generate": (_generate_arguments, _generate), "pair": (_pair_arguments, _pair),
                "sizes": (_sizes_arguments, _sizes), "report": (_report_arguments, _report),
                "fig": (_fig_arguments, _fig), "compare": (_compare_arguments, _compare),
                "vtk": (_vtk_arguments, _vtk), "watch": (_watch_arguments, _watch),
-               "materials": (_materials_arguments, _materials), "loop": (_loop_arguments, _loop)}
+               "materials": (_materials_arguments, _materials), "loop": (_loop_arguments, _loop),
+               "design": (_design_arguments, _design)}
 
 
 class _Parser(argparse.ArgumentParser):

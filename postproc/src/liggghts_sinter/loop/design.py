@@ -25,7 +25,8 @@ from .calibrate import BOUND_TOLERANCE
 from .schedule import Schedule
 
 __all__ = ["Constraints", "Design", "design", "write_design", "program_of", "program_toml", "OBJECTIVES",
-           "MIN_RATE_K_PER_MIN", "MAX_RATE_K_PER_MIN", "MAX_HOLD_MIN", "ROOM_C", "BAND_COLUMNS"]
+           "MIN_RATE_K_PER_MIN", "MAX_RATE_K_PER_MIN", "MAX_HOLD_MIN", "ROOM_C", "MIN_SPAN_K", "CURVE_POINTS",
+           "BAND_COLUMNS"]
 
 #: objective -> what is minimised (the schedule ends when the target is reached)
 OBJECTIVES = {"time": "total process time to the target density, ramp + hold [min]",
@@ -36,6 +37,7 @@ MIN_RATE_K_PER_MIN = 1.0       # the search's slowest ramp (slower: a day-long r
 MAX_RATE_K_PER_MIN = 20.0      # default fastest ramp (--max-rate): a common furnace limit
 MAX_HOLD_MIN = 600.0           # default longest hold (--max-hold)
 ROOM_C = 20.0                  # default start temperature of the schedule
+CURVE_POINTS = 801             # times of a searched curve the model is asked for (the chosen end is then solved for)
 MIN_SPAN_K = 10.0              # the hold temperature is at least this above the start
 DE_MAXITER = 60                # generations of the differential evolution (bounded)
 DE_POPSIZE = 10                # population per searched variable
