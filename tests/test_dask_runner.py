@@ -18,7 +18,7 @@ from liggghts_sinter.__main__ import main as cli
 from liggghts_sinter.loop import runner
 from liggghts_sinter.loop.dataset import load_dataset
 
-from harness import REPO
+from harness import REPO, liggghts_binary
 
 ALUMINA_DS = REPO / "examples" / "measured" / "alumina" / "dataset.toml"
 
@@ -260,7 +260,8 @@ def test_unreachable_scheduler_fails_in_bounded_time(tmp_path, capsys, monkeypat
     loop's search; --dask without the DEM stage, --dem-jobs with a scheduler are refused."""
     monkeypatch.setattr(runner, "CONNECT_TIMEOUT_S", 1.0)
     t0 = time.perf_counter()
-    assert cli(["loop", str(ALUMINA_DS), "--out", str(tmp_path / "o"), "--dask", "tcp://127.0.0.1:9"]) == 2
+    assert cli(["loop", str(ALUMINA_DS), "--out", str(tmp_path / "o"), "--dask", "tcp://127.0.0.1:9",
+                "--liggghts", str(liggghts_binary())]) == 2
     assert time.perf_counter() - t0 < 10
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("ERROR: no Dask scheduler answered at tcp://127.0.0.1:9 "
@@ -299,7 +300,8 @@ def test_cli_marks_the_report_and_names_each_failed_run(monkeypatch, tmp_path, c
     monkeypatch.setattr(confirm, "_specimen", lambda folder, *a, **k: Path(folder))
     out = tmp_path / "loop"
     assert cli(["loop", str(ALUMINA_DS), "--out", str(out), "--fit", "5,10", "--validate", "20", "--max-nfev", "40",
-                "--max-effects", "0", "--validate-blocks", "0", "--dem-refit", "0", "--dem-seeds", "1"]) == 2
+                "--max-effects", "0", "--validate-blocks", "0", "--dem-refit", "0", "--dem-seeds", "1",
+                "--liggghts", str(liggghts_binary())]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     folder = out / "dem" / "before" / "map_10_C_min"
     assert len(err) == 1 and err[0].startswith("ERROR: the loop's DEM stage failed") and \
