@@ -673,6 +673,14 @@ def _predict_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--measured", type=_in_file("measured curve CSV (temperature_C, relative_density[, time_s])"),
                    metavar="CSV", help="a measured curve of this program: drawn, and the share of its points in the "
                                        "bands reported (predict_measured.csv)")
+    p.add_argument("--dem", type=SCALE, metavar="SCALE",
+                   help="also DEM runs of the program on a reduced specimen of the calibration's powder (SCALE: fraction of "
+                        "Table 1's counts, e.g. 0.05), at the fit's values and at --dem-draws parameter draws: "
+                        "predict_dem.csv, dem/ (docs/predict.md)")
+    from .loop.dem_check import DEM_DRAWS
+    p.add_argument("--dem-draws", type=_Range(0, 100, integer=True), metavar="K",
+                   help=f"with --dem: DEM runs at K parameter draws besides the fit's values (default {DEM_DRAWS})")
+    _dem_program_arguments(p, "--dem")
 
 
 def _predict(args) -> int:
@@ -680,6 +688,9 @@ def _predict(args) -> int:
     from .plotting.common import write_figure
     from .plotting.predict_figure import plot_forecast
     try:
+        if args.dem_draws is not None and args.dem is None:
+            raise ValueError("--dem-draws applies to the DEM runs of --dem, which is not given")
+        dem = _dem_program_options(args, args.dem, "--dem")
         cal = load_calibration(args.calibration)
         schedule = read_program(args.program)
         Path(args.out).mkdir(parents=True, exist_ok=True)        # checked writable at parse time
@@ -692,6 +703,10 @@ def _predict(args) -> int:
             at.insert(3, "measured", measured.relative_density.to_numpy())
             at.to_csv(Path(args.out) / "predict_measured.csv", index=False)
         csv, _ = write_figure(table, args.out, "predict", lambda t, png: plot_forecast(t, png, measured))
+        runs = None
+        if dem is not None:
+            runs, dem_table = _predict_dem(args, cal, schedule, table, dem)
+            write_figure(table, args.out, "predict", lambda t, png: plot_forecast(t, png, measured, dem_table))
     except (ValueError, OSError) as exc:
         return _fail(exc)
     end = table.iloc[-1]
@@ -704,7 +719,35 @@ def _predict(args) -> int:
         print(f"measured {args.measured}: {cover['predictive']:.0%} of its {cover['n']} points inside the 5-95 % "
               f"predictive band, {cover['parameter']:.0%} inside the parameter band; RMSE of the fit's curve "
               f"{cover['rmse_fit']:.4f}")
+    if runs is not None:
+        lo, hi = end.relative_density_pred_p05, end.relative_density_pred_p95
+        for r in runs.runs:
+            if r.ok:
+                print(f"DEM {r.name} (scale {runs.scale:g}, raw DEM): relative density at the end {r.dem[-1]:.4f}, the "
+                      f"reduced model at the same values {r.reduced[-1]:.4f} (DEM - reduced {r.dem[-1] - r.reduced[-1]:+.4f}); "
+                      f"{'inside' if lo <= r.dem[-1] <= hi else 'OUTSIDE'} the predictive band")
+        if runs.failed:
+            print(f"ERROR: {runs.failure()} (the forecast and the finished runs are written: "
+                  f"{Path(args.out) / 'predict_dem.csv'}, {Path(args.out) / 'dem' / 'runs.csv'})", file=sys.stderr)
+            return 2
     return 0
+
+
+def _predict_dem(args, cal, schedule, table, dem: dict):
+    """The DEM runs of ``predict --dem`` at the fit's values and ``--dem-draws`` parameter draws
+    (loop/dem_check.py): predict_dem.csv, dem/runs.csv; (the runs, the table)."""
+    from .loop.dem_check import DEM_DRAWS, RUNS_FILE, run_program
+    k = DEM_DRAWS if args.dem_draws is None else args.dem_draws
+    values = {"fit": cal.values}
+    values.update({f"draw{i}": v for i, v in enumerate(cal.parameter_draws(k, args.seed) if k else [], 1)})
+    out = Path(args.out)
+    runs = run_program(cal, schedule, table.time_s.to_numpy(), values, out_dir=out / "dem", **dem)
+    dem_table = runs.table()
+    dem_table.insert(1, "temperature_C", table.temperature_C.to_numpy())
+    dem_table.to_csv(out / "predict_dem.csv", index=False)
+    (out / "dem").mkdir(parents=True, exist_ok=True)
+    runs.runs_table(cal.names).to_csv(out / "dem" / RUNS_FILE, index=False)
+    return runs, dem_table
 
 
 def _design_arguments(p: argparse.ArgumentParser) -> None:
@@ -736,6 +779,64 @@ def _design_arguments(p: argparse.ArgumentParser) -> None:
                    help="seed of the optimiser and the draws (default 1)")
     p.add_argument("--out", type=_out_dir, required=True,
                    help="output folder (PROGRAM.toml, curve.csv, curve.png, design.json, design.md)")
+    p.add_argument("--dem-check", type=SCALE, metavar="SCALE",
+                   help="run the chosen schedule once by DEM on a reduced specimen of the calibration's powder (SCALE: "
+                        "fraction of Table 1's counts, e.g. 0.05) and report its density at the end against the "
+                        "prediction and the target (docs/design.md)")
+    _dem_program_arguments(p, "--dem-check")
+
+
+def _dem_program_arguments(p: argparse.ArgumentParser, switch: str) -> None:
+    """The options of the DEM runs of design --dem-check and predict --dem (the loop's DEM stage's runs)."""
+    from .loop.confirm import DEM_ADAPT_RATE, DEM_TIME_SCALE
+    from .loop.dem_check import DEM_SEED
+    p.add_argument("--dem-seed", type=_Range(0, 2 ** 31 - 1, integer=True), metavar="SEED",
+                   help=f"with {switch}: seed of the DEM specimen (default {DEM_SEED})")
+    p.add_argument("--dem-jobs", type=_Range(1, 256, integer=True),
+                   help=f"with {switch}: DEM runs at a time (default {DEM_JOBS}, one core each)")
+    p.add_argument("--dem-time-scale", type=_Range(0, 1e12, lo_open=True),
+                   help=f"with {switch}: least hot time scale of the DEM runs (default {DEM_TIME_SCALE:g}, the loop's)")
+    p.add_argument("--dem-adapt", type=_Range(0, 1e6, unit="1/s"), metavar="RATE",
+                   help=f"with {switch}: the adaptive time scale's strain rate [1/s] (default {DEM_ADAPT_RATE:g}; 0: fixed)")
+    p.add_argument("--dem-timeout", type=_Range(0, 1e9, lo_open=True, unit="s"), metavar="SECONDS",
+                   help=f"with {switch}: a DEM run taking longer fails (default: no limit)")
+    p.add_argument("--liggghts", type=_binary_for(f"the DEM runs of {switch}"), metavar="PATH",
+                   help=f"with {switch}: LIGGGHTS binary (default: env LIGGGHTS_BIN, else liggghts on PATH)")
+    p.add_argument("--dask", type=_dask_target, metavar="local|ADDRESS|CLUSTER.toml",
+                   help=f"with {switch}: run the DEM runs on Dask, as the loop's (docs/cluster.md)")
+
+
+DEM_JOBS = 2       # DEM runs at a time of design --dem-check / predict --dem (the loop's --dem-jobs default)
+
+
+def _dem_program_options(args, scale, switch: str) -> dict | None:
+    """run_program's keywords of the DEM options, checked before any work (the binary found, a
+    Dask target answering); None without ``switch``. ValueError for an option without it."""
+    from .loop.confirm import DEM_ADAPT_RATE, DEM_TIME_SCALE
+    from .loop.dem_check import DEM_SEED
+    given = {"--dem-seed": args.dem_seed, "--dem-jobs": args.dem_jobs, "--dem-time-scale": args.dem_time_scale,
+             "--dem-adapt": args.dem_adapt, "--dem-timeout": args.dem_timeout, "--liggghts": args.liggghts,
+             "--dask": args.dask}
+    named = [k for k, v in given.items() if v is not None]
+    if scale is None:
+        if named:
+            raise ValueError(f"{', '.join(named)} {'applies' if len(named) == 1 else 'apply'} to the DEM runs of "
+                             f"{switch}, which is not given")
+        return None
+    if args.dask not in (None, "local") and args.dem_jobs is not None:
+        raise ValueError(f"--dem-jobs does not apply with --dask {args.dask}: the cluster's workers set how many "
+                         "DEM runs go at a time (docs/cluster.md)")
+    from .specimen.generator import liggghts_binary
+    from .loop.runner import check_target
+    try:
+        liggghts_binary(args.liggghts)
+    except FileNotFoundError as exc:
+        raise FileNotFoundError(f"{exc} (the DEM runs of {switch})") from None
+    check_target(args.dask)
+    pick = lambda v, default: default if v is None else v   # noqa: E731
+    return dict(scale=scale, seed=pick(args.dem_seed, DEM_SEED), liggghts=args.liggghts,
+                jobs=pick(args.dem_jobs, DEM_JOBS), dask=args.dask, time_scale=pick(args.dem_time_scale, DEM_TIME_SCALE),
+                adapt_rate=pick(args.dem_adapt, DEM_ADAPT_RATE), timeout=args.dem_timeout)
 
 
 def _design(args) -> int:
@@ -744,21 +845,29 @@ def _design(args) -> int:
         if args.max_temperature is not None and args.max_temperature < args.start_temperature + MIN_SPAN_K:
             raise ValueError(f"--max-temperature {args.max_temperature:g} degC must be at least {MIN_SPAN_K:g} K above the "
                              f"start temperature {args.start_temperature:g} degC (--start-temperature)")
-        d, paths = _design_with_calibration(args)
+        dem = _dem_program_options(args, args.dem_check, "--dem-check")
+        d, paths, check = _design_with_calibration(args, dem)
     except (ValueError, RuntimeError, OSError) as exc:
         return _fail(exc)
     if not d.feasible:
-        print(f"ERROR: {d.problems[0]}; {paths['report']} holds the search's best attempt, not a result", file=sys.stderr)
+        print(f"ERROR: {d.problems[0]}; {paths['report']} holds the search's best attempt, not a result"
+              + ("; no DEM check (no schedule to check)" if dem else ""), file=sys.stderr)
         return 1
     print(f"{paths['program']}: ramp {d.constraints.T_start_C:g} -> {d.top_C:.1f} degC at {d.rate_K_per_min:.3g} K/min, "
           f"hold {d.hold_min:.1f} min, {d.pressure_MPa:.3g} MPa: density {d.density_end:.4f}, grain {d.grain_end_um:.3g} um, "
           f"total {d.total_min:.1f} min ({d.objective} = {d.objective_value:.4g})")
     for p in d.problems:
         print(f"WARNING: {p}", file=sys.stderr)
+    if check is not None:
+        from .loop.design import dem_check_line
+        if not check["ok"]:
+            print(f"ERROR: {dem_check_line(check)}; {paths['report']} and design.json are marked", file=sys.stderr)
+            return 2
+        print(f"{dem_check_line(check)} ({check['folder']})")
     return 0
 
 
-def _design_with_calibration(args):
+def _design_with_calibration(args, dem: dict | None = None):
     """The design on a loop's calibration (loop/calibration.py): the fit's curve as the model, its
     parameter draws as the band."""
     import numpy as np
@@ -772,7 +881,15 @@ def _design_with_calibration(args):
                seed=args.seed)
     Path(args.out).mkdir(parents=True, exist_ok=True)        # checked writable at parse time
     band = cal.forecast(d.schedule, draws=args.draws, seed=args.seed) if d.feasible else None
-    return d, write_design(d, args.out, band)
+    paths = write_design(d, args.out, band)
+    if dem is None or not d.feasible:
+        return d, paths, None
+    from .loop.dem_check import run_program
+    from .loop.design import dem_check
+    runs = run_program(cal, d.schedule, d.curve["time_s"].to_numpy(), {"check": cal.values},
+                       out_dir=Path(args.out) / "dem", **dem)
+    check = dem_check(d, runs, band)
+    return d, write_design(d, args.out, band, check, runs), check
 
 
 SUBCOMMANDS = {"generate": (_generate_arguments, _generate), "pair": (_pair_arguments, _pair),

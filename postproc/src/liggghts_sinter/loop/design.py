@@ -24,7 +24,7 @@ from scipy import optimize
 from .calibrate import BOUND_TOLERANCE
 from .schedule import Schedule
 
-__all__ = ["Constraints", "Design", "design", "write_design", "program_of", "program_toml", "OBJECTIVES",
+__all__ = ["Constraints", "Design", "design", "write_design", "dem_check", "dem_check_line", "program_of", "program_toml", "OBJECTIVES",
            "MIN_RATE_K_PER_MIN", "MAX_RATE_K_PER_MIN", "MAX_HOLD_MIN", "ROOM_C", "MIN_SPAN_K", "CURVE_POINTS",
            "BAND_COLUMNS"]
 
@@ -330,9 +330,46 @@ def _active(c: Constraints, bounds: dict, v: dict, top: float, hold: float, grai
     return out
 
 
-def write_design(d: Design, out, band: pd.DataFrame | None = None) -> dict:
+def dem_check(d: Design, runs, band: pd.DataFrame | None = None) -> dict:
+    """The DEM check of the chosen schedule (``runs``: a :class:`.dem_check.ProgramDem` of one
+    run at the fit's values, at the curve's times): the raw DEM density at the end against the
+    reduced model's, its band (``band``: :data:`BAND_COLUMNS`) and the target."""
+    from .dem import QUASI_STATIC_KE_EL
+    (run,) = runs.runs
+    c = dict(runs.summary(), ok=run.ok, error=run.error, folder=str(run.out), target_density=d.constraints.target_density,
+             density_end_reduced=float(d.density_end))
+    if band is not None:
+        c.update(density_end_p05=float(band["relative_density_p05"].iloc[-1]),
+                 density_end_p95=float(band["relative_density_p95"].iloc[-1]))
+    if run.ok:
+        end = float(run.dem[-1])
+        c.update(density_end_dem=end, dem_minus_reduced=end - float(d.density_end),
+                 reaches_target=bool(end >= d.constraints.target_density), max_ke_el=float(run.max_ke_el),
+                 quasi_static=bool(run.max_ke_el < QUASI_STATIC_KE_EL), run_wall_s=float(run.wall_s))
+        if band is not None:
+            c["inside_band"] = bool(c["density_end_p05"] <= end <= c["density_end_p95"])
+    return c
+
+
+def dem_check_line(c: dict) -> str:
+    """The DEM check in one sentence: the numbers and whether the DEM run reaches the target."""
+    if not c["ok"]:
+        return f"the DEM check failed ({c['folder']}): {c['error']}"
+    band = (f", 5-95 % band {c['density_end_p05']:.4f} .. {c['density_end_p95']:.4f}: the DEM "
+            f"{'inside' if c['inside_band'] else 'OUTSIDE'} it" if "inside_band" in c else "")
+    line = (f"DEM check (scale {c['scale']:g}, raw DEM, no space mapping): density at the end {c['density_end_dem']:.4f}, "
+            f"the reduced model's {c['density_end_reduced']:.4f} (DEM - reduced {c['dem_minus_reduced']:+.4f}{band}); "
+            f"the DEM run {'reaches' if c['reaches_target'] else 'does NOT reach'} the target {c['target_density']:g}")
+    if not c["quasi_static"]:
+        line += f"; NOT quasi-static (max kinetic / elastic energy {c['max_ke_el']:.3g})"
+    return line
+
+
+def write_design(d: Design, out, band: pd.DataFrame | None = None, check: dict | None = None, runs=None) -> dict:
     """PROGRAM.toml, curve.csv (+ the band's columns), curve.png, design.json and design.md in
-    ``out``; returns their paths. ``band``: :data:`BAND_COLUMNS` at the curve's times."""
+    ``out``; returns their paths. ``band``: :data:`BAND_COLUMNS` at the curve's times; ``check``
+    (:func:`dem_check`) and ``runs`` (its :class:`.dem_check.ProgramDem`): the DEM check, its
+    curve the column ``relative_density_dem``."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     paths = {k: out / n for k, n in (("program", "PROGRAM.toml"), ("curve", "curve.csv"), ("figure", "curve.png"),
@@ -348,18 +385,22 @@ def write_design(d: Design, out, band: pd.DataFrame | None = None) -> dict:
             raise ValueError(f"the band lacks the columns {', '.join(missing)}")
         for k in BAND_COLUMNS:
             curve[k] = np.interp(curve["time_s"], band["time_s"], band[k])
+    if check is not None and check["ok"]:
+        (run,) = runs.runs
+        curve["relative_density_dem"] = np.interp(curve["time_s"], runs.times_s, run.dem)
     curve.to_csv(paths["curve"], index=False)
     summary = d.summary()
     if band is not None:
         summary["density_end_p05"] = float(curve["relative_density_p05"].iloc[-1])
         summary["density_end_p95"] = float(curve["relative_density_p95"].iloc[-1])
+    summary["dem_check"] = check
     paths["summary"].write_text(json.dumps(summary, indent=2, default=float) + "\n")
-    _figure(d, curve, paths["figure"])
+    _figure(d, curve, paths["figure"], check)
     paths["report"].write_text(_markdown(d, summary))
     return paths
 
 
-def _figure(d: Design, curve: pd.DataFrame, path: Path) -> None:
+def _figure(d: Design, curve: pd.DataFrame, path: Path, check: dict | None = None) -> None:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -369,6 +410,8 @@ def _figure(d: Design, curve: pd.DataFrame, path: Path) -> None:
         a.fill_between(t, curve["relative_density_p05"], curve["relative_density_p95"], alpha=0.3, label="5-95 %")
         b.fill_between(t, curve["grain_size_um_p05"], curve["grain_size_um_p95"], alpha=0.3, label="5-95 %")
     a.plot(t, curve["relative_density"], label="predicted")
+    if "relative_density_dem" in curve:
+        a.plot(t, curve["relative_density_dem"], c="tab:green", label=f"DEM (scale {check['scale']:g}, raw)")
     a.axhline(d.constraints.target_density, ls="--", c="k", lw=0.8, label="target")
     a.set_ylabel("relative density")
     a.legend(loc="lower right")
@@ -381,7 +424,8 @@ def _figure(d: Design, curve: pd.DataFrame, path: Path) -> None:
     b.set_ylabel("grain size [µm]")
     b.set_xlabel("time [min]")
     b.legend(loc="upper left")
-    a.set_title("designed schedule" if d.feasible else "NO schedule reaches the target (best attempt)")
+    a.set_title(("designed schedule" if d.feasible else "NO schedule reaches the target (best attempt)")
+                + (" - DEM check FAILED" if check is not None and not check["ok"] else ""))
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -405,4 +449,24 @@ def _markdown(d: Design, s: dict) -> str:
     L += ["", "Constraints and bounds met with equality (active):", ""] + [f"- {k}: {v}" for k, v in d.active.items()]
     L += ["", f"Optimiser: differential evolution (scipy), {'converged' if d.converged else 'NOT converged'}: "
               f"{d.message} ({d.nit} generations, {d.nfev} model runs).", ""]
+    c = s.get("dem_check")
+    if c is not None:
+        L += ["## DEM check", ""]
+        if not c["ok"]:
+            L += [f"**The DEM check FAILED**: `{c['error']}` (run folder `{c['folder']}`). The numbers above are the "
+                  "reduced model's only.", ""]
+        else:
+            L += [f"The chosen schedule run once by DEM on a reduced specimen of the calibration's powder (scale "
+                  f"{c['scale']:g} of Table 1's counts, seed {c['seed']}, green density {c['phi']:.4f}, {c['engine']}; "
+                  f"`{c['folder']}`), at the fit's values. The DEM's density is compared raw with the reduced model's "
+                  "(no space mapping).", "",
+                  "| quantity | value |", "|---|---|",
+                  f"| density at the end, DEM | {c['density_end_dem']:.4f} |",
+                  f"| density at the end, reduced model | {c['density_end_reduced']:.4f} |",
+                  f"| DEM - reduced | {c['dem_minus_reduced']:+.4f} |"]
+            if "inside_band" in c:
+                L.append(f"| DEM inside the 5-95 % band | {'yes' if c['inside_band'] else 'no'} |")
+            L += [f"| DEM reaches the target {c['target_density']:g} | {'yes' if c['reaches_target'] else '**no**'} |",
+                  f"| max kinetic / elastic energy | {c['max_ke_el']:.3g} ({'quasi-static' if c['quasi_static'] else 'NOT quasi-static'}) |",
+                  f"| wall time of the run | {c['run_wall_s'] / 60:.1f} min |", ""]
     return "\n".join(L)
