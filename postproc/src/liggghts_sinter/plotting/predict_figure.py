@@ -8,11 +8,10 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from ..loop.dem_check import DEM_PREFIX
 from .common import pyplot, save_figure
 
 __all__ = ["plot_forecast"]
-
-DEM_PREFIX = "relative_density_dem_"      # the DEM runs' columns of predict_dem.csv (loop/dem_check.py)
 
 
 def plot_forecast(table: pd.DataFrame, path_png, measured: pd.DataFrame | None = None,
