@@ -240,5 +240,5 @@ def test_design_dem_check_real_run(cal_path, tmp_path, capsys):
     curve = pd.read_csv(out / "curve.csv")
     assert curve.relative_density_dem.iloc[0] == pytest.approx(c["phi"], abs=0.01)
     assert curve.relative_density_dem.iloc[-1] > curve.relative_density_dem.iloc[0] + 0.05
-    assert c["reaches_target"] is (curve.relative_density_dem.iloc[-1] >= TARGET)
+    assert c["reaches_target"] is bool(curve.relative_density_dem.iloc[-1] >= TARGET)
     assert ("reaches the target" if c["reaches_target"] else "does NOT reach the target") in said.out
