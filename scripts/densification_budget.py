@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""Where a cycle's densification goes: ``python3 scripts/densification_budget.py RUN [RUN ...]
-[--out CSV]`` reads finished cycles (thermo log, particle and contact snapshots) and writes, at the
+"""Where a cycle's densification goes: ``python3 scripts/densification_budget.py [LABEL=]RUN ...
+[--out CSV]`` reads finished cycles (LABEL names a run in the table, default its folder's name) (thermo log, particle and contact snapshots) and writes, at the
 end of every stage: Eq. (15)'s rho_rel, the solid fraction (the union of the spheres), the overlap
 volume Eq. (15) counts twice (their difference), the share of bonded contacts; and over the stage:
 the contacts kept, made and lost, the particles' median displacement beyond the box's affine
@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import datetime
+import shlex
 import sys
 from pathlib import Path
 
@@ -57,7 +58,7 @@ def _overlap_take_up(s0, s1, pairs: np.ndarray) -> float:
     return float(actual.sum() / affine.sum()) if affine.sum() else float("nan")
 
 
-def budget(run: Path) -> list[dict]:
+def budget(run: Path, label: str) -> list[dict]:
     th = read_thermo(run / cycle.LOG)
     th = th[~th.Step.duplicated(keep="last")].set_index("Step")
     ends = {int(s): int(g.Step.max()) for s, g in read_thermo(run / cycle.LOG).groupby("stage")}
@@ -70,7 +71,7 @@ def budget(run: Path) -> list[dict]:
         t = th.loc[step]
         n = [k for k in th.columns if k.startswith("n_")]
         eq = [k for k in th.columns if k.startswith("eq_")]
-        row = dict(run=run.name, stage=cycle.STAGE_NAMES.get(stage, stage), step=step, T_C=float(t.T_C),
+        row = dict(run=label, stage=cycle.STAGE_NAMES.get(stage, stage), step=step, T_C=float(t.T_C),
                    rho_rel_eq15=float(t.rho_rel), solid_fraction=sf.fraction, solid_fraction_err=sf.stderr,
                    counted_twice=float(t.rho_rel) - sf.fraction,
                    bonded_share=float(t[eq].sum() / t[n].sum()) if t[n].sum() else float("nan"))
@@ -82,8 +83,8 @@ def budget(run: Path) -> list[dict]:
             kept = c0.merge(c1[["id1", "id2"]], on=["id1", "id2"])
             row.update(contacts_kept=turn.kept, contacts_made=turn.made, contacts_lost=turn.lost,
                        non_affine_median_r=float(np.median(np.linalg.norm(d, axis=1) / prev[1].radius.to_numpy())))
-            for label, sel in (("sintering", kept.state != BOND), ("bonded", kept.state == BOND)):
-                row[f"take_up_{label}"] = _overlap_take_up(prev, snap, kept.loc[sel, ["id1", "id2"]].to_numpy())
+            for kind, sel in (("sintering", kept.state != BOND), ("bonded", kept.state == BOND)):
+                row[f"take_up_{kind}"] = _overlap_take_up(prev, snap, kept.loc[sel, ["id1", "id2"]].to_numpy())
         rows.append(row)
         prev = snap
     return rows
@@ -91,17 +92,18 @@ def budget(run: Path) -> list[dict]:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("runs", nargs="+", type=Path, metavar="RUN")
+    ap.add_argument("runs", nargs="+", metavar="[LABEL=]RUN")
     ap.add_argument("--out", type=Path, default=REPO / "docs" / "results" / "densification_budget.csv")
     args = ap.parse_args(argv)
-    for run in args.runs:
+    runs = [(a.partition("=")[0], Path(a.partition("=")[2])) if "=" in a else (Path(a).name, Path(a)) for a in args.runs]
+    for _, run in runs:
         if not (run / cycle.LOG).is_file():
             print(f"ERROR: {run}: no {cycle.LOG} (a finished cycle's output folder)", file=sys.stderr)
             return 2
-    df = pd.DataFrame([r for run in args.runs for r in budget(run)])
+    df = pd.DataFrame([r for label, run in runs for r in budget(run, label)])
     args.out.parent.mkdir(parents=True, exist_ok=True)
     with open(args.out, "w") as f:
-        f.write(f"# command: python3 scripts/densification_budget.py {' '.join(str(r) for r in args.runs)}\n"
+        f.write(f"# command: python3 scripts/densification_budget.py {shlex.join(args.runs)}\n"
                 f"# date: {datetime.date.today().isoformat()}\n")
         df.to_csv(f, index=False, float_format="%.5g")
     print(df.to_string(index=False))

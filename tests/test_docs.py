@@ -77,3 +77,18 @@ def test_every_command_shown_exists(page):
         elif "=" not in prog:
             pytest.fail(f"{page.name}: a command the test does not know: {' '.join(words)}")
     assert seen >= 2, seen
+
+
+def test_readme_paper_table_is_the_result_file():
+    """README's table against the paper quotes rows of docs/results/paper_comparison.csv exactly."""
+    import csv
+    rows = {r["quantity"]: (r["paper"], r["this run"]) for r in
+            csv.DictReader(line for line in (REPO / "docs/results/paper_comparison.csv").read_text().splitlines()
+                           if not line.startswith("#"))}
+    text = (REPO / "README.md").read_text()
+    section = text.split("## Against the paper", 1)[1].split("\n## ", 1)[0]
+    quoted = [[c.strip() for c in line.strip().strip("|").split("|")] for line in section.splitlines()
+              if line.startswith("| ") and not line.startswith("| quantity")]
+    assert len(quoted) >= 3, "README's table against the paper has fewer than 3 rows"
+    for quantity, paper, ours in quoted:
+        assert rows.get(quantity) == (paper, ours), f"README row {quantity!r} is not the result file's"
