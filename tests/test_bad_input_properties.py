@@ -206,10 +206,14 @@ def _base_argv(name: str, tmp: Path) -> list:
     run.mkdir(exist_ok=True)
     (tmp / "f.csv").write_text("type,diameter_um\n1,2.0\n")
     out = ["--out", str(tmp / "out")]
+    cal, program = tmp / "calibration.json", tmp / "program.toml"      # read only by the (stubbed) work
+    cal.write_text("{}\n")
+    program.write_text("T_start_C = 20.0\n")
     return {"generate": [*out, "--materials", str(NIAL)], "pair": [str(run)], "sizes": [str(tmp / "f.csv")],
             "materials": [str(NIAL), "--out", str(tmp / "m.in")], "report": [str(run), *out],
             "fig": [str(run), "fig12a", *out], "compare": [str(run), "--measured", str(tmp / "f.csv"), *out], "vtk": [str(run), "--all", *out],
-            "watch": [str(tmp / "log.lammps")], "loop": [str(ALUMINA_DS / "dataset.toml"), *out]}[name]
+            "watch": [str(tmp / "log.lammps")], "loop": [str(ALUMINA_DS / "dataset.toml"), *out],
+            "predict": [str(cal), "--program", str(program), *out], "design": [str(cal), "--target-density", "0.9", *out]}[name]
 
 
 def _ranged_options():
@@ -275,6 +279,7 @@ PATH_ARGS = {   # subcommand -> (index of the path argument in its base argv, wh
     "materials": [(0, "file in"), (2, "file out")], "report": [(0, "folder in"), (2, "folder out")],
     "fig": [(0, "folder in"), (3, "folder out")], "compare": [(0, "folder in"), (2, "file in"), (4, "folder out")],
     "vtk": [(0, "folder in"), (3, "folder out")], "watch": [(0, "log")], "loop": [(0, "file in"), (2, "folder out")],
+    "predict": [(0, "file in"), (2, "file in"), (4, "folder out")], "design": [(0, "file in"), (4, "folder out")],
 }
 
 
