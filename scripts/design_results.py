@@ -3,8 +3,9 @@
 model on the bundled alumina data (``liggghts-sinter loop --dem-confirm 0``, its calibration.json
 in a temporary folder), then designs with ``liggghts-sinter design`` the schedule to relative density
 0.98 in the least time at <= 1500 degC, and the same at <= 1300 degC and with grains <= 3 um (the
-failures), and writes docs/results/design_alumina.csv (one row per case) and the first case's
-figure as docs/images/design_alumina.png."""
+failures), the first with its DEM check (``--dem-check 0.05``), and writes
+docs/results/design_alumina.csv (one row per case) and the first case's figure as
+docs/images/design_alumina.png."""
 from __future__ import annotations
 
 import datetime
@@ -20,11 +21,12 @@ sys.path.insert(0, str(REPO / "postproc" / "src"))
 from liggghts_sinter.__main__ import main as cli  # noqa: E402
 
 DATASET = "examples/measured/alumina/dataset.toml"
-CASES = {"least time, T <= 1500 C": ["--max-temperature", "1500"],
+CASES = {"least time, T <= 1500 C": ["--max-temperature", "1500", "--dem-check", "0.05"],
          "least time, T <= 1300 C": ["--max-temperature", "1300"],
          "least time, T <= 1500 C, grains <= 3 um": ["--max-temperature", "1500", "--max-grain-size", "3"]}
 COLUMNS = ("case", "feasible", "converged", "rate_K_per_min", "top_C", "hold_min", "total_min", "density_end",
-           "density_end_p05", "density_end_p95", "grain_end_um", "best_density", "active")
+           "density_end_p05", "density_end_p95", "grain_end_um", "best_density", "active", "dem_density_end",
+           "dem_reaches_target")
 
 
 def main() -> int:
@@ -41,6 +43,8 @@ def main() -> int:
                 return rc
             s = json.loads((out / "design.json").read_text())
             s["active"] = "; ".join(k for k in s["active"] if k != "target density") or "-"
+            dem = s.get("dem_check") or {}
+            s["dem_density_end"], s["dem_reaches_target"] = dem.get("density_end_dem", "-"), dem.get("reaches_target", "-")
             rows.append([case] + [_cell(s.get(k, "-")) for k in COLUMNS[1:]])
             if n == 0:
                 (REPO / "docs" / "images").mkdir(exist_ok=True)
