@@ -4,8 +4,8 @@
 end of every stage: Eq. (15)'s rho_rel, the solid fraction (the union of the spheres), the overlap
 volume Eq. (15) counts twice (their difference), the share of bonded contacts; and over the stage:
 the contacts kept, made and lost, the particles' median displacement beyond the box's affine
-deformation (in radii), and how much of the affine approach the kept sintering and bonded contacts
-took up as overlap. Default CSV: docs/results/densification_budget.csv."""
+deformation (in radii), and in heating and hold how much of the affine approach the kept sintering
+and bonded contacts took up as overlap. Default CSV: docs/results/densification_budget.csv."""
 from __future__ import annotations
 
 import argparse
@@ -84,6 +84,8 @@ def budget(run: Path, label: str) -> list[dict]:
             row.update(contacts_kept=turn.kept, contacts_made=turn.made, contacts_lost=turn.lost,
                        non_affine_median_r=float(np.median(np.linalg.norm(d, axis=1) / prev[1].radius.to_numpy())))
             for kind, sel in (("sintering", kept.state != BOND), ("bonded", kept.state == BOND)):
+                if stage not in cycle.SINTERING_STAGES:     # no creep outside heating and hold: nothing to share out
+                    continue
                 row[f"take_up_{kind}"] = _overlap_take_up(prev, snap, kept.loc[sel, ["id1", "id2"]].to_numpy())
         rows.append(row)
         prev = snap
