@@ -413,7 +413,7 @@ def test_restart_written_on_2_ranks_resumed_on_any(rank_runs, tmp_path, nprocs, 
     run continues exactly, A67; another rank count sums the forces in another order, which the hold
     amplifies, and the adaptive scale (A70) follows the volume those sums give: measured rho_rel within
     8e-8, counts within 0.3 %, necks within 9e-9 on one machine, on an AMD EPYC machine rho_rel within
-    2.9e-6 and necks within 7.5e-4 (one late neck of ~1480, on 1 and on 4 ranks), and at some snapshots
+    2.9e-6 and necks within 7.5e-4 (the largest of ~1480, on 1 and on 4 ranks), and at some snapshots
     one pair at the edge of the bond range on one side only: up to other_pairs of ~1450)."""
     from liggghts_sinter import cycle as cyc
     import liggghts_sinter
