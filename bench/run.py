@@ -283,7 +283,7 @@ def cycle_specimen(work: Path, binary: Path, nprocs: int, given: Path | None) ->
         return spec / "dense.data"
     if given:
         sys.exit(f"ERROR: --cycle-specimen {given}: no dense.data (a folder of liggghts-sinter generate)")
-    print("building the default cycle's specimen (generate --scale 1 --seed 1 --dense, ~8 min) ...", flush=True)
+    print("building the default cycle's specimen (generate --scale 1 --seed 1 --dense, ~20 s) ...", flush=True)
     generate_full_specimen(spec, binary, nprocs, "--mass-scale", "1e10", "--dense")
     return spec / "dense.data"
 

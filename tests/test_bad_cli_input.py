@@ -127,6 +127,8 @@ CASES = {
     "generate-out-a-file": (lambda p: ["generate", "--out", str(NIAL), "--no-compact"], ["argument --out", "not a folder"]),
     "generate-phi-start-ignored": (lambda p: generate(p, "--phi-start", "0.6"), ["--phi-start applies with --dense"]),
     "generate-jam-pressure-ignored": (lambda p: generate(p, "--jam-pressure", "1e6"), ["--jam-pressure applies with --dense"]),
+    "generate-jam-pressure-force-biased": (lambda p: generate(p, "--dense", "--jam-pressure", "1e6"),
+                                           ["--jam-pressure applies with --dense --packer liggghts only"]),
     "watch-a-folder": (lambda p: ["watch", str(p), "--wait", "1"], ["argument LOG", "is a folder"]),
     "watch-not-a-log": (lambda p: ["watch", str(not_a_log(p)), "--wait", "0.5", "--poll", "0.1"],
                         ["notes.txt is not a LIGGGHTS log"]),

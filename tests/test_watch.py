@@ -7,6 +7,7 @@ import sys
 import threading
 import time
 
+import numpy as np
 import pytest
 
 from liggghts_sinter.__main__ import main as cli
@@ -162,6 +163,53 @@ def test_eta_from_the_cost_per_step():
     r.add(0, 0.1, 1000, 9000)
     r.add(40, 0.50, 1000, 9000)
     assert r.eta() is None
+
+
+def test_eta_counts_the_contacts_still_to_come():
+    """A step costs in proportion to the contacts: until the end of the hold the steps left are
+    priced at CONTACT_GROWTH x the contacts after the loading; after the hold at the contacts now.
+    Hand values: window mean 1100 contacts, 2000 expected, 0.04 s per step."""
+    r = ProgressRate(window=100)
+    r.add(0, 0.1, 1000, 9000, contacts=1000, stage=2)          # the first row after the loading
+    r.add(20, 0.11, 1500, 8500, contacts=1200, stage=2)
+    assert r.eta() == pytest.approx(8500 * 0.04 * 2000 / 1100)
+    r = ProgressRate(window=100)
+    r.add(0, 0.8, 1000, 9000, contacts=2100, stage=4)           # cooling: no growth is expected
+    r.add(20, 0.81, 1500, 8500, contacts=2100, stage=4)
+    assert r.eta() == pytest.approx(8500 * 0.04)
+    r = ProgressRate(window=100)
+    r.add(0, 0.01, 0, 9000, contacts=0, stage=1)                # the loading from a packing without contacts
+    r.add(20, 0.02, 500, 8500, contacts=400, stage=1)
+    assert r.eta() == pytest.approx(8500 * 0.04 * 800 / 200)
+
+
+def test_eta_within_a_quarter_on_a_run_whose_contacts_double():
+    """A run made here: 20 000 loading steps, then heating and hold in which the contacts rise from
+    N0 to 2.1 N0 (fast at first, as sintering starts), then 40 000 cold steps; a step costs
+    2e-7 s x (500 + contacts). From 10 % of the wall time on the ETA is within 25 % of the time left;
+    the cost per step of the window alone is not."""
+    n0, hot, cold = 9000.0, 150_000, 40_000
+    steps = np.arange(0, 20_000 + hot + cold + 1, 500)
+    frac = np.clip((steps - 20_000) / hot, 0, 1)
+    contacts = np.where(steps < 20_000, n0 * steps / 20_000, n0 * (1 + 1.1 * (1 - np.exp(-4 * frac))))
+    stage = np.where(steps < 20_000, 1, np.where(steps < 20_000 + hot, 2, 4))
+    cost = 2e-7 * (500 + contacts)
+    wall = np.concatenate([[0.0], np.cumsum(cost[1:] * np.diff(steps))])
+    new = ProgressRate(window=120)
+    for t, k, c, st in zip(wall, steps, contacts, stage):
+        left = steps[-1] - k
+        new.add(t, k / steps[-1], k, left, contacts=c, stage=st)
+        if t >= 0.1 * wall[-1] and left > 0:
+            assert abs(new.eta() / (wall[-1] - t) - 1) <= 0.25, (t, new.eta(), wall[-1] - t)
+    early = [t for t in wall if 0.1 * wall[-1] <= t <= 0.2 * wall[-1]]
+    assert early
+    old = ProgressRate(window=120)
+    worst = 0.0
+    for t, k in zip(wall, steps):
+        old.add(t, k / steps[-1], k, steps[-1] - k)
+        if t in early:
+            worst = max(worst, abs(old.eta() / (wall[-1] - t) - 1))
+    assert worst > 0.25, "the window's cost per step alone misses early in this run"
 
 
 def test_watch_with_pid_ends_when_the_process_ends(tmp_path):

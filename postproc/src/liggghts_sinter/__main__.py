@@ -166,16 +166,17 @@ def _generate_arguments(p: argparse.ArgumentParser) -> None:
                    help="target packing fraction of the compaction (default 0.60); with --dense the densest it "
                         "may get, which the box is designed for (default 0.74)")
     p.add_argument("--dense", action="store_true",
-                   help="the densely packed specimen of Sec. 3.1 (A32): contract to --phi-start, then on in steps of "
-                        "0.005 until the frictionless packing jams (settled pressure >= --jam-pressure), one step back, relax")
+                   help="the densely packed specimen of Sec. 3.1: a jammed random packing, by the force-biased packer "
+                        "(A77) unless --packer liggghts (A32: contract to --phi-start, then on in steps of 0.005 until "
+                        "the frictionless packing jams, settled pressure >= --jam-pressure, one step back, relax)")
     p.add_argument("--dilute", action="store_true",
                    help="a loose specimen that holds together (A69): the dense specimen of more particles, then "
                         "particles removed at random down to --phi (required, below --phi-start)")
-    from .specimen.generator import DENSE_PHI_START, JAM_PRESSURE, PACKERS
-    p.add_argument("--packer", choices=PACKERS, default="liggghts",
-                   help="how the specimen is compacted: liggghts (the package's lammps/in.generate, default) or "
-                        "force-biased (the jammed specimen, as --dense, by the force-biased algorithm in Python: "
-                        "seconds, no binary needed; not yet the default, A77)")
+    from .specimen.generator import DENSE_PACKER, DENSE_PHI_START, JAM_PRESSURE, PACKERS
+    p.add_argument("--packer", choices=PACKERS, default=None,
+                   help=f"how the specimen is compacted: force-biased (the jammed specimen by the force-biased "
+                        f"algorithm in Python, seconds, A77) or liggghts (the package's lammps/in.generate); default "
+                        f"{DENSE_PACKER} with --dense, liggghts for the contraction to --phi and for --dilute")
     p.add_argument("--phi-start", type=PHI, default=None,
                    help=f"with --dense: packing fraction of the first contraction (default {DENSE_PHI_START}, random "
                         "close packing of equal spheres, below the jamming point of any size mixture)")
@@ -212,19 +213,23 @@ def _generate_arguments(p: argparse.ArgumentParser) -> None:
 
 def _generate(args) -> int:
     from . import materials, specimen
-    from .specimen.generator import DENSE_PHI_START, JAM_PRESSURE
+    from .specimen.generator import DENSE_PACKER, DENSE_PHI_START, JAM_PRESSURE
     try:
         dense_like = args.dense or args.dilute or args.packer == "force-biased"
         if args.phi_start is not None and not dense_like:
             raise ValueError("--phi-start applies with --dense, --dilute or --packer force-biased only")
-        if args.jam_pressure is not None and not args.dense:
-            raise ValueError("--jam-pressure applies with --dense only")
+        packer_given = args.packer is not None
+        if args.packer is None:
+            args.packer = DENSE_PACKER if args.dense else "liggghts"
+        if args.jam_pressure is not None and not (args.dense and args.packer == "liggghts"):
+            raise ValueError("--jam-pressure applies with --dense --packer liggghts only (the force-biased packer "
+                             "jams without a pressure)")
         if not args.compact:
             from .specimen.packing import CONTACT_GAP
             given = [opt for opt, on in (("--dense", args.dense), ("--dilute", args.dilute), ("--liggghts", args.liggghts),
                                          ("--np", args.np != 1), ("--ncell", args.ncell != NCELL),
                                          ("--contact-gap", args.contact_gap != CONTACT_GAP),
-                                         ("--packer", args.packer != "liggghts")) if on]
+                                         ("--packer", packer_given)) if on]
             if given:
                 raise ValueError(f"--no-compact makes the loose packing only: {', '.join(given)} need the compaction")
         args.phi_start = DENSE_PHI_START if args.phi_start is None else args.phi_start
@@ -237,7 +242,8 @@ def _generate(args) -> int:
         res = specimen.generate(args.out, args.materials, phases, scale=args.scale, seed=args.seed,
                                 phi_loose=args.phi_loose, mass_scale=args.mass_scale,
                                 phi=args.phi if args.phi is not None else (specimen.DENSE_PHI_MAX if dense else 0.60),
-                                jam_pressure=args.jam_pressure if args.dense else 0.0, phi_start=args.phi_start,
+                                jam_pressure=args.jam_pressure if args.dense and args.packer == "liggghts" else 0.0,
+                                phi_start=args.phi_start,
                                 compact=args.compact, nprocs=args.np, ncell=args.ncell, gap=args.contact_gap,
                                 liggghts=args.liggghts, rho_max=args.rho_max, dilute=args.dilute, packer=args.packer)
     except (ValueError, RuntimeError, OSError) as exc:

@@ -29,7 +29,7 @@ from .readers import (ReadError, frame_index, read_dump_last, read_dump_local, r
 LOG, PARTICLES, CONTACTS = "log.lammps", "particles.dump", "contacts.dump"
 
 __all__ = [
-    "LOG", "PARTICLES", "CONTACTS", "STEPS_LEFT", "THERMO_NAMES", "THERMO_UNITS", "CYCLE_CONTACT_COLUMNS",
+    "LOG", "PARTICLES", "CONTACTS", "STEPS_LEFT", "CONTACT_COUNT_PREFIX", "contact_count_columns", "THERMO_NAMES", "THERMO_UNITS", "CYCLE_CONTACT_COLUMNS",
     "STAGE_NAMES", "SINTERING_STAGES", "PARTICLE_COLUMNS",
     "run_file", "short_thermo_name", "friendly_thermo", "read_cycle_thermo", "thermo_series",
     "stage_end_steps", "wall_time", "check_particles", "contact_frames", "snapshot_steps",
@@ -52,6 +52,15 @@ THERMO_UNITS = {
     "p_zz": "Pa", "rho_rel": "1", "rho_theo": "kg/m^3", "Lz": "m", "ke_el": "1", "progress": "1",
     "cpu_left": "s", **{f"{k}_{p}": "1" for k in ("n", "eq") for p in ("11", "12", "22")},
 }
+#: prefix of the thermo columns that count contacts per pair of types (n_11, n_12, ...)
+CONTACT_COUNT_PREFIX = "n_"
+
+
+def contact_count_columns(names) -> list[str]:
+    """The contact-count columns (n_IJ) among thermo column names."""
+    return [c for c in names if c.startswith(CONTACT_COUNT_PREFIX) and c[len(CONTACT_COUNT_PREFIX):].isdigit()]
+
+
 #: stage codes of the cycle (v_stage)
 STAGE_NAMES = {1: "compaction", 2: "heating", 3: "hold", 4: "cooling", 5: "unloading"}
 SINTERING_STAGES = (2, 3)       # heating + hold at Ts: the window of Fig. 10

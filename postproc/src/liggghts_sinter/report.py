@@ -306,7 +306,7 @@ def key_numbers(run: CycleRun) -> dict:
     # CONTACT_RISE (thermo columns n_11, n_12, n_22), in heating or hold
     if load_step is not None:
         hot = th[(th.step > load_step) & th.stage.isin(list(cycle.SINTERING_STAGES))]
-        for col in [c for c in th.columns if c.startswith("n_")]:
+        for col in cycle.contact_count_columns(th.columns):
             n0 = float(load[col])
             rise = hot[hot[col] > (1 + CONTACT_RISE) * n0] if n0 > 0 else hot.iloc[0:0]
             k[f"contacts_rise_T_C_{col[2:]}"] = _f(rise.T_C.iloc[0]) if len(rise) else None

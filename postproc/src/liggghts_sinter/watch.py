@@ -5,7 +5,10 @@ The line (:func:`status_line`) has the stage, T [°C], rho_rel, the fraction of 
 CPU time LAMMPS expects the current stage to need still (``cpuremain``, column ``cpu_left``).
 ETA = the steps the rest of the cycle needs (column ``stepleft``, in.cycle's estimate from the
 schedule and the adaptive scale, A70) x the wall time per step over the last
-:data:`RATE_WINDOW_S` seconds; from a log without that column, (1 - progress) / the rate of progress.
+:data:`RATE_WINDOW_S` seconds x the growth of the cost per step still to come: a step costs about
+in proportion to the contacts (columns n_IJ), and until the end of the hold the contacts are
+expected to reach :data:`CONTACT_GROWTH` x those after the loading (A79). From a log without
+``stepleft``, (1 - progress) / the rate of progress.
 
 On a terminal the line is rewritten in place (``\\r``); otherwise (CI, a file) a plain line is
 printed every ``interval`` seconds. The watch ends when the run ends: with ``pid`` when that
@@ -23,12 +26,13 @@ from collections import deque
 from datetime import datetime
 from pathlib import Path
 
-from .cycle import STAGE_NAMES, STEPS_LEFT, short_thermo_name
+from .cycle import SINTERING_STAGES, STAGE_NAMES, STEPS_LEFT, contact_count_columns, short_thermo_name
 
-__all__ = ["LogFollower", "ThermoState", "ProgressRate", "status_line", "watch", "RATE_WINDOW_S"]
+__all__ = ["LogFollower", "ThermoState", "ProgressRate", "status_line", "watch", "RATE_WINDOW_S", "CONTACT_GROWTH"]
 
 RATE_WINDOW_S = 120.0      # wall time over which the rate of progress is measured
 RATE_MIN_SPAN_S = 5.0      # no ETA from rows that arrived closer together than this
+CONTACT_GROWTH = 2.0       # contacts at the end of the hold / after the loading (Sec. 3.4: "around two times")
 BAR_WIDTH = 20
 
 
@@ -132,27 +136,46 @@ class ProgressRate:
 
     def __init__(self, window: float = RATE_WINDOW_S, min_span: float = RATE_MIN_SPAN_S):
         self.window, self.min_span = window, min_span
-        self._samples: deque[tuple[float, float, float | None]] = deque()
+        self._samples: deque[tuple[float, float, float | None, float | None]] = deque()
         self._steps_left: float | None = None
+        self._stage: float | None = None
+        self._contacts_loaded: float | None = None      # contacts at the first row after the loading
 
-    def add(self, t: float, progress: float, step: float | None = None, steps_left: float | None = None) -> None:
+    def add(self, t: float, progress: float, step: float | None = None, steps_left: float | None = None,
+            contacts: float | None = None, stage: float | None = None) -> None:
         if self._samples and self._samples[-1][0] == t:       # rows read in one look: keep the last
             self._samples.pop()
-        self._samples.append((t, progress, step))
-        self._steps_left = steps_left
+        self._samples.append((t, progress, step, contacts))
+        self._steps_left, self._stage = steps_left, stage
+        if self._contacts_loaded is None and stage is not None and stage > 1 and contacts is not None:
+            self._contacts_loaded = contacts
         while len(self._samples) > 2 and t - self._samples[1][0] >= self.window:
             self._samples.popleft()
 
+    def _cost_growth(self) -> float:
+        """Cost per step still to come / over the window: the contacts expected by the end of the hold
+        (CONTACT_GROWTH x those after the loading; in the loading x those so far) over the window's mean."""
+        s = list(self._samples)
+        steps = [b[2] - a[2] for a, b in zip(s, s[1:])]
+        if any(x[3] is None for x in s) or sum(steps) <= 0:
+            return 1.0
+        mean = sum(d * (a[3] + b[3]) / 2 for d, a, b in zip(steps, s, s[1:])) / sum(steps)
+        now = s[-1][3]
+        if mean <= 0 or (self._stage is not None and self._stage > max(SINTERING_STAGES)):
+            return 1.0 if mean <= 0 else max(now, mean) / mean
+        expected = CONTACT_GROWTH * (self._contacts_loaded if self._contacts_loaded is not None else now)
+        return max(now, expected, mean) / mean
+
     def eta(self) -> float | None:
-        """Seconds to the cycle's end at the current cost per step (or rate of progress); None
+        """Seconds to the cycle's end at the cost per step to come (or rate of progress); None
         until it is measurable."""
         if len(self._samples) < 2:
             return None
-        (t0, p0, s0), (t1, p1, s1) = self._samples[0], self._samples[-1]
+        (t0, p0, s0, _), (t1, p1, s1, _) = self._samples[0], self._samples[-1]
         if t1 - t0 < self.min_span:
             return None
         if self._steps_left is not None and s0 is not None and s1 is not None:
-            return max(0.0, self._steps_left) * (t1 - t0) / (s1 - s0) if s1 > s0 else None
+            return max(0.0, self._steps_left) * (t1 - t0) / (s1 - s0) * self._cost_growth() if s1 > s0 else None
         if p1 <= p0:
             return None
         return max(0.0, (1.0 - p1) * (t1 - t0) / (p1 - p0))
@@ -227,7 +250,9 @@ def watch(log, pid: int | None = None, interval: float | None = None, poll: floa
                 last_growth = now
             for line in lines:
                 if state.feed(line) and "progress" in state.values:
-                    rate.add(now, state.values["progress"], state.values.get("step"), state.values.get(STEPS_LEFT))
+                    counts = contact_count_columns(state.values)
+                    rate.add(now, state.values["progress"], state.values.get("step"), state.values.get(STEPS_LEFT),
+                             sum(state.values[c] for c in counts) if counts else None, state.values.get("stage"))
             ended = state.error is not None or gone or (pid is None and state.cycle_done)
             if state.rows == 0 and not ended:
                 if now - t_start > wait_s:

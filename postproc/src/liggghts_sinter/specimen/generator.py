@@ -30,7 +30,7 @@ from .force_biased import write_packed_specimen
 from .packing import CONTACT_GAP, FABRIC_MIN, analyse_specimen, loose_packing
 from .sizes import format_statistics, generate_sizes, size_statistics, table1_phases, with_material_constants
 
-__all__ = ["PACKERS", "GENERATE_SCRIPT", "DAMPING_STEPS", "VTOL", "JAM_DPHI", "JAM_PRESSURE", "DENSE_PHI_START", "DENSE_PHI_MAX", "DILUTE_TOLERANCE", "rayleigh_time", "time_step", "make_loose",
+__all__ = ["PACKERS", "DENSE_PACKER", "GENERATE_SCRIPT", "DAMPING_STEPS", "VTOL", "JAM_DPHI", "JAM_PRESSURE", "DENSE_PHI_START", "DENSE_PHI_MAX", "DILUTE_TOLERANCE", "rayleigh_time", "time_step", "make_loose",
            "liggghts_binary", "run_generate", "generate"]
 
 #: the LIGGGHTS input of the compaction, package data of liggghts_sinter
@@ -45,6 +45,7 @@ DENSE_PHI_MAX = 0.74    # densest it may get (the box is designed for it): above
 DILUTE_TOLERANCE = 0.005  # a diluted specimen's packing fraction is this close to the target (one particle ~1e-3)
 #: how the dense specimen is made: LIGGGHTS' contraction (in.generate) or force_biased_packing
 PACKERS = ("liggghts", "force-biased")
+DENSE_PACKER = "force-biased"   # the CLI's packer of the dense specimen (A77): seconds, and nearer the paper's start
 
 
 def _dilute(out, res, checks, phi_target, seed, scale_made, ncell, gap):
