@@ -20,7 +20,8 @@ def material_includes(tmp_path_factory):
 
 
 def pytest_configure(config):
-    config.addinivalue_line("markers", "slow: long LIGGGHTS runs (still run in CI when time allows)")
+    config.addinivalue_line("markers", "slow: more than ~8 s each (long LIGGGHTS runs, the loop's battery of fits, "
+                            "the docs build); the whole suite, as CI runs it, includes them")
     config.addinivalue_line("markers", "mpi: needs mpirun with 2 ranks")
 
 

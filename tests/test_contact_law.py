@@ -29,10 +29,12 @@ def compare_with_reference(tp: TwoParticle, pair: ref.Pair, folder, variables, D
 
 
 # (r1, r2, load, dt, steps, dump interval): loaded pairs sinter ~30x faster, so finer steps
+# the fast suite (-m "not slow") keeps the free equal pair
 @pytest.mark.parametrize("r1,r2,load,dt,steps,every", [
-    (2e-6, 2e-6, 0.0, 2.5e-6, 480000, 400), (2e-6, 2e-6, 1e-4, 1e-6, 150000, 50),
-    (3e-6, 1.5e-6, 1e-4, 1e-6, 150000, 50), (3e-6, 1.5e-6, 0.0, 2.5e-6, 480000, 400)],
-    ids=["equal-free", "equal-load", "unequal-load", "unequal-free"])
+    pytest.param(2e-6, 2e-6, 0.0, 2.5e-6, 480000, 400, id="equal-free"),
+    pytest.param(2e-6, 2e-6, 1e-4, 1e-6, 150000, 50, id="equal-load", marks=pytest.mark.slow),
+    pytest.param(3e-6, 1.5e-6, 1e-4, 1e-6, 150000, 50, id="unequal-load", marks=pytest.mark.slow),
+    pytest.param(3e-6, 1.5e-6, 0.0, 2.5e-6, 480000, 400, id="unequal-free", marks=pytest.mark.slow)])
 def test_like_pair_follows_eq_4_to_14(tmp_path, r1, r2, load, dt, steps, every):
     tp = TwoParticle(r1=r1, r2=r2, load=load, dt=dt, steps=steps, every=every)
     h, t_switch, a_max, rel_a, rel_u = compare_with_reference(tp, ref.NIAL_NIAL, tmp_path, NIAL_D0)
@@ -45,6 +47,7 @@ def test_like_pair_follows_eq_4_to_14(tmp_path, r1, r2, load, dt, steps, every):
     assert h[h.state == 2].neck.iloc[-1] == pytest.approx(a_max, rel=0.01)
 
 
+@pytest.mark.slow
 def test_arrhenius_rate_ratio(tmp_path):
     """At the same neck radius (hence the same driving force and viscosity factor a^4), the
     viscous approach rate du_v/dt scales as D_eff(T1)/D_eff(T2), Eq. (8)-(10)."""

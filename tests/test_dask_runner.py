@@ -120,6 +120,7 @@ def test_dem_task_pickles_whole(tmp_path):
     np.testing.assert_array_equal(back.curve.data.time_s, task.curve.data.time_s)
 
 
+@pytest.mark.slow
 def test_dem_runs_on_a_local_cluster_equal_the_local_pool(tmp_path, tiny_specimen):
     """The same two DEM runs through the local pool and through a LocalCluster of 2 worker
     processes (the tasks pickled, run in other processes): the same curves, step for step; a task

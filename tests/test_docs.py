@@ -11,9 +11,11 @@ import pytest
 
 from harness import REPO
 
-DOC_PAGES = [REPO / "README.md", REPO / "docs" / "getting-started.md"]
+# README shows every subcommand (~20 s of --help runs): the fast suite checks getting-started only
+DOC_PAGES = [pytest.param(REPO / "README.md", marks=pytest.mark.slow), REPO / "docs" / "getting-started.md"]
 
 
+@pytest.mark.slow
 def test_docs_build_without_warnings(tmp_path):
     pytest.importorskip("sphinx")
     proc = subprocess.run([sys.executable, "-m", "sphinx", "-W", "--keep-going", "-q", "-b", "html",

@@ -9,6 +9,7 @@ import pytest
 from harness import REPO, liggghts_binary, material_include, material_table, mpi_env
 
 
+@pytest.mark.slow
 def test_default_example_and_pair_figure(tmp_path):
     example = REPO / "examples" / "two_particle"
     subprocess.run([str(liggghts_binary()), "-in", "in.sinter_pair", "-var", "out", str(tmp_path), "-var", "matfile",

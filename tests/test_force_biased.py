@@ -83,6 +83,7 @@ def test_equal_spheres_jam_at_random_close_packing_without_overlap(monodisperse)
     assert 5.0 <= 2 * len(i) / len(r) <= 8.0
 
 
+@pytest.mark.slow
 def test_table1_mixture_jams_denser_isotropic_and_without_overlap(mixture, monodisperse):
     r, L, x, scale, info, types = mixture
     assert info["jammed"]

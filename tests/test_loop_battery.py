@@ -60,7 +60,11 @@ def check_parameters(r, truth: dict) -> list:
     return rows
 
 
-@pytest.mark.parametrize("name", list(CASES))
+# the fast suite (-m "not slow") keeps one case; the whole suite runs them all
+FAST_CASES = {"none, 3 rates"}
+
+
+@pytest.mark.parametrize("name", [n if n in FAST_CASES else pytest.param(n, marks=pytest.mark.slow) for n in CASES])
 def test_battery_case(tmp_path, name):
     effect, kw, expected, truth = CASES[name]
     path, _ = hidden_effect_dataset(tmp_path / "data", effect, **kw)
@@ -73,6 +77,7 @@ def test_battery_case(tmp_path, name):
     assert "## What to measure next" in text and "converged" in text
 
 
+@pytest.mark.slow
 def test_battery_pressure_deficit_under_one_pressure_is_indistinguishable(tmp_path):
     """A 25 % lower effective pressure under one applied pressure: a shift of the mobility on this
     dataset. The loop must say so, and name the measurement that separates them."""
@@ -87,6 +92,7 @@ def test_battery_pressure_deficit_under_one_pressure_is_indistinguishable(tmp_pa
     assert "die_friction is indistinguishable on this dataset" in text and "two applied pressures" in text
 
 
+@pytest.mark.slow
 def test_battery_grain_growth_on_one_isothermal_curve(tmp_path):
     """One isothermal curve (a 4 h hold at 1350 C): the block split holds out its later parts, grain
     growth is named; the hold cannot fix the activation enthalpy, which the report calls not

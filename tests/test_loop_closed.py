@@ -10,6 +10,7 @@ from harness import REPO
 
 ALUMINA = REPO / "examples" / "materials" / "alumina.toml"
 
+@pytest.mark.slow
 def test_loop_on_measured_alumina_cli(tmp_path, capsys):
     out = tmp_path / "loop"
     assert cli(["loop", str(REPO / "examples/measured/alumina/dataset.toml"), "--out", str(out), "--fit", "5,20",
@@ -25,6 +26,7 @@ def test_loop_on_measured_alumina_cli(tmp_path, capsys):
     assert len(ds.curves) == 3
 
 
+@pytest.mark.slow
 def test_loop_paper_case_mixed_pair(tmp_path):
     """The paper's case: the mixed pair NiAl-Al2O3 (dH_gb_12, delta*D0gb_12) and the green density
     calibrated on the cycle's 1400 C curve predict its 1350 and 1300 C curves (30 MPa, 30 min)."""

@@ -233,6 +233,7 @@ def test_dilatometer_reader_fuzzed(tmp_path_factory, header, rows, sep, L0, gree
     assert np.all(np.isfinite(rho)) and np.all((rho > 0) & (rho <= 1.02)) and np.all(np.diff(d.time_s) > 0)
 
 
+@pytest.mark.slow
 def test_the_report_names_a_table_input(tmp_path, capsys):
     """Curves made with T_act 150 K below the table's (the data rise where the model cannot): the
     report names T_act first; calibrating it (--params ...,T_act) brings it back within 3 sigma."""

@@ -86,6 +86,7 @@ def test_the_defect_makes_the_corrected_model_equal_the_stand_in(tmp_path):
     assert refit_model(fit).params == ("dH_gb_11", "log10_dD0_ref_11")
 
 
+@pytest.mark.slow
 def test_dem_stage_wires_the_refit_through_to_the_report(tmp_path, monkeypatch):
     """dem_confirm with refits on the same stand-in in place of the DEM runs (the runner and the
     specimen generator replaced; everything else the stage's own code): the steps are recorded with

@@ -94,6 +94,7 @@ BREAKS = [0, 10e-6, 14e-6, 16e-6, 18e-6, 20e-6, 21e-6]      # breakpoint times o
 
 
 @pytest.mark.parametrize("nprocs", [1, pytest.param(2, marks=pytest.mark.mpi)])
+@pytest.mark.slow
 def test_press_follows_program_and_holds(tmp_path, dense_specimen, nprocs):
     dt = 5e-11
     script = f"""{specimen_setup(dense_specimen)}fix press all sinter/press {PRESS_PROGRAM} rate_max 3e4 gain 0.1
@@ -295,6 +296,7 @@ timestep 1e-10
     assert (reference["press[7]"] != 0).all(), "no integral action to restore"
 
 
+@pytest.mark.slow
 def test_press_die_open_and_free(tmp_path, dense_specimen):
     """Loaded in the open die, the lateral lengths stay (compressive lateral stress); with
     `fix_modify press lateral free` while unloading, all three stresses go to zero."""

@@ -98,6 +98,7 @@ def test_report_csvs_match_their_sources(run, report):
     assert len(net) == len(SINTERED) - 1              # (1, 5): no flag, but |dx| = 16 um > half box
 
 
+@pytest.mark.slow
 def test_fig_subcommand_each_figure(run, tmp_path):
     for name, (fname, _) in SINGLE_FIGURES.items():
         assert cli(["fig", str(run), name, "--out", str(tmp_path), "--network-step", "1000",

@@ -102,6 +102,7 @@ def test_size_file_input(tmp_path):
         liggghts_sinter.readers.read_diameters(tmp_path / "bad.txt")
 
 
+@pytest.mark.slow
 def test_cli_size_file_no_compact(tmp_path, capsys):
     """Measured Al2O3 sizes (here: a Table 1 draw) from a file; the 80/20 check still applies."""
     measured = sp.generate_sizes(seed=5).query("type == 2").diameter_um.to_numpy()
@@ -125,6 +126,7 @@ def test_cli_size_file_no_compact(tmp_path, capsys):
 
 # --- (c) loose packing and data file ------------------------------------------------------------
 
+@pytest.mark.slow
 def test_loose_packing_full_specimen_no_overlap(tmp_path):
     import time
     df = sp.generate_sizes(seed=1)
@@ -303,6 +305,7 @@ def test_reduced_specimen_compaction(tmp_path):
 
 
 @pytest.mark.mpi
+@pytest.mark.slow
 def test_reduced_specimen_compaction_two_ranks_mass_scaled(tmp_path):
     res = sp.generate(tmp_path, TABLE, scale=0.05, seed=3, nprocs=2, mass_scale=100, log=lambda *a: None, rho_max=0,
                       **_liggghts())
@@ -310,6 +313,7 @@ def test_reduced_specimen_compaction_two_ranks_mass_scaled(tmp_path):
     _check_dense(tmp_path, res, pd.read_csv(tmp_path / "sizes.csv"))
 
 
+@pytest.mark.slow
 def test_diluted_specimen_holds_together(tmp_path):
     """generate(dilute=True) below DILUTE_BELOW_PHI (Table 1 Al2O3): on target, connected
     (coordination well above the contracted gas's ~2), safe in its box pressed to rho_max."""

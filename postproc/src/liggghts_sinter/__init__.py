@@ -8,27 +8,6 @@ modules :mod:`.cycle` (a cycle run folder), :mod:`.report`, :mod:`.vtk_export`,
 The readers' public names are re-exported here.
 """
 
-from .readers import (
-    UNITS,
-    FrameIndex,
-    ReadError,
-    TruncatedWarning,
-    frame_index,
-    read_dump,
-    read_dump_frame,
-    read_dump_frames,
-    read_dump_last,
-    read_dump_local,
-    read_dump_local_frame,
-    read_dump_local_frames,
-    read_dump_local_last,
-    read_dump_local_step,
-    read_dump_step,
-    read_log,
-    read_thermo,
-    require_columns,
-)
-
 __all__ = [
     "UNITS",
     "FrameIndex",
@@ -50,3 +29,12 @@ __all__ = [
     "require_columns",
 ]
 __version__ = "0.1.0"
+
+
+def __getattr__(name: str):
+    # the re-exports are imported on first use (PEP 562): the command line and the light modules
+    # need not wait for pandas
+    if name in __all__:
+        from . import readers
+        return getattr(readers, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -914,10 +914,16 @@ class _Parser(argparse.ArgumentParser):
 
 
 def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else [str(a) for a in argv]
+    # only the named subcommand's options are built: their defaults import the modules behind them
+    # (lmfit, scipy), seconds that a usage error or another subcommand need not wait for
+    chosen = next((a for a in argv if not a.startswith("-")), None)
     parser = _Parser(prog="liggghts-sinter", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
     for name, (add_arguments, _) in SUBCOMMANDS.items():
-        add_arguments(sub.add_parser(name, help=f"{name} (see --help)"))
+        p = sub.add_parser(name, help=f"{name} (see --help)")
+        if name == chosen:
+            add_arguments(p)
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:          # usage error (ERROR line printed) or --help: the exit code
