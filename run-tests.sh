@@ -11,6 +11,11 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 # two workers and a test's 2 MPI ranks share the cores: a rank waiting for another yields its core
 # instead of spinning on it
 export OMPI_MCA_mpi_yield_when_idle=1
+# compiled modules are cached (in build/, out of git) even where PYTHONDONTWRITEBYTECODE is set: the
+# workers and the tests' many `python -m liggghts_sinter` runs then do not compile the package and
+# rewrite the test modules again each time (a collection takes 7 s instead of 20)
+unset PYTHONDONTWRITEBYTECODE
+export PYTHONPYCACHEPREFIX="${PYTHONPYCACHEPREFIX:-$repo/build/pycache}"
 cd "$repo"
 workers=${TEST_WORKERS:-2}
 xdist=()

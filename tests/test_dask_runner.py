@@ -72,6 +72,7 @@ def test_outcomes_come_back_in_task_order_with_the_failure_named(where, threads_
     assert engine.run([], log=said.append) == []
 
 
+@pytest.mark.slow
 def test_a_lost_worker_fails_its_task_only(tmp_path):
     """A task that kills its worker process (after the others finished on both workers): that task
     fails (KilledWorker, no retries here), the others' results, fetched when each finished, stay."""

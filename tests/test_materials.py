@@ -260,6 +260,7 @@ def test_alumina_is_one_new_file(tmp_path):
     assert line == "MAT 2 | 3970 7850 | 7.4e-6 0 | Al2O3 | 9.751 | 4.04e11"
 
 
+@pytest.mark.slow
 def test_alumina_pair_sinters_as_eq_4_to_14(tmp_path):
     """Two Al2O3 particles of the alumina system under load at 1400 degC against the scipy
     integration of Eq. (4)-(14) with the table's constants (D0gb x 1e5: time scaling, A9)."""

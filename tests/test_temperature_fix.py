@@ -136,7 +136,8 @@ def restart_script(program: str, dt: float, n2: int) -> str:
             + f"fix temp all sinter/temperature {program}\n" + outputs(dt=dt, dump=10) + f"run {n2}\n")
 
 
-@pytest.mark.parametrize("n1", [1234, 27605], ids=["mid-heating", "mid-hold"])
+@pytest.mark.parametrize("n1", [pytest.param(1234, id="mid-heating"),
+                                pytest.param(27605, id="mid-hold", marks=pytest.mark.slow)])
 def test_restart_continues_program_and_radii(tmp_path, n1):
     dt, n2 = 0.1, 500
     prog = f"{PROGRAM} {EXPANSION}"
