@@ -226,3 +226,16 @@ def test_docs_list_every_case():
               for row in _doc_rows(section) for c in re.findall(r"`([\w-]+)`", row[-1])}
     assert set(CASES) <= listed, set(CASES) - listed
     assert listed <= set(_other_test_ids()), listed - set(_other_test_ids())
+
+
+@pytest.mark.parametrize("argv", [["materials", "--help"], ["materials", "nope.toml", "--out", "x.in"], ["--help"],
+                                  ["no-such-command"]])
+def test_a_light_subcommand_does_not_wait_for_the_heavy_modules(argv):
+    """Only the named subcommand's options are built: `materials`, `--help` and a usage error import
+    neither the fitting (lmfit), the packer (scipy.spatial) nor pandas."""
+    import subprocess
+    import sys
+    code = ("import sys; from liggghts_sinter.__main__ import main; main(sys.argv[1:]); "
+            "print(sorted(m for m in ('lmfit', 'scipy.spatial', 'pandas') if m in sys.modules))")
+    res = subprocess.run([sys.executable, "-c", code, *argv], capture_output=True, text=True, timeout=60, cwd=REPO)
+    assert res.stdout.strip().splitlines()[-1] == "[]", (res.stdout[-300:], res.stderr[-300:])

@@ -38,3 +38,7 @@ def __getattr__(name: str):
         from . import readers
         return getattr(readers, name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))
