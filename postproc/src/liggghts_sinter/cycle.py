@@ -29,7 +29,8 @@ from .readers import (ReadError, frame_index, read_dump_last, read_dump_local, r
 LOG, PARTICLES, CONTACTS = "log.lammps", "particles.dump", "contacts.dump"
 
 __all__ = [
-    "LOG", "PARTICLES", "CONTACTS", "STEPS_LEFT", "CONTACT_COUNT_PREFIX", "contact_count_columns", "THERMO_NAMES", "THERMO_UNITS", "CYCLE_CONTACT_COLUMNS",
+    "LOG", "PARTICLES", "CONTACTS", "STEPS_LEFT", "CONTACT_COUNT_PREFIX", "contact_count_columns", "THERMO_NAMES",
+    "THERMO_UNITS", "CYCLE_CONTACT_COLUMNS",
     "STAGE_NAMES", "SINTERING_STAGES", "PARTICLE_COLUMNS",
     "run_file", "short_thermo_name", "friendly_thermo", "read_cycle_thermo", "thermo_series",
     "stage_end_steps", "wall_time", "check_particles", "contact_frames", "snapshot_steps",
