@@ -2,7 +2,8 @@
 # The whole test suite: sets up the machine and builds first when needed (scripts/setup.sh).
 #   ./run-tests.sh [pytest args]     e.g. ./run-tests.sh -m "not slow"
 # The test files run on TEST_WORKERS pytest-xdist workers (default 2, one per core of the machine
-# the suite is sized for; a file stays on one worker, so its module fixtures are made once);
+# the suite is sized for; a file stays on one worker, so its module fixtures are made once, except
+# the files tests/conftest.py spreads);
 # TEST_WORKERS=0 runs them in this process.
 set -euo pipefail
 repo=$(cd "$(dirname "$0")" && pwd)
@@ -19,5 +20,5 @@ export PYTHONPYCACHEPREFIX="${PYTHONPYCACHEPREFIX:-$repo/build/pycache}"
 cd "$repo"
 workers=${TEST_WORKERS:-2}
 xdist=()
-[ "$workers" != 0 ] && xdist=(-n "$workers" --dist loadfile)
+[ "$workers" != 0 ] && xdist=(-n "$workers" --dist loadgroup)
 exec "${PYTHON:-python3}" -m pytest "${xdist[@]}" tests "$@"

@@ -25,7 +25,18 @@ def pytest_configure(config):
     config.addinivalue_line("markers", "mpi: needs mpirun with 2 ranks")
 
 
-# Under pytest-xdist (./run-tests.sh) the workers share the machine's cores: a test that runs
+# Under pytest-xdist (./run-tests.sh, --dist loadgroup) a file's tests stay on one worker, so its
+# module fixtures are made once; the files of independent long tests are spread over the workers.
+SPREAD_FILES = {"test_loop_battery"}     # no module fixtures; one file of ~8 min on one worker otherwise
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        if item.path.stem not in SPREAD_FILES:
+            item.add_marker(pytest.mark.xdist_group(item.path.stem))
+
+
+# Under pytest-xdist the workers share the machine's cores: a test that runs
 # LIGGGHTS on several MPI ranks holds the cores alone (an exclusive lock), the others share them
 # (a shared lock). Ranks that wait for a rank descheduled by another worker slow a run many times.
 MULTI_RANK_FIXTURES = {"rank_runs"}      # module fixtures that run LIGGGHTS on 2 and 4 ranks

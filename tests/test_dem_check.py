@@ -70,8 +70,8 @@ def faked(monkeypatch, tmp_path, searched):
 
     def cached(simulate, c, objective="time", seed=1, **kw):
         key = (c, objective, seed)
-        if key not in searched:
-            searched[key] = real(simulate, c, objective, seed=seed, **kw)
+        if key not in searched:     # a short search: these tests check the DEM check's wiring, not the optimum
+            searched[key] = real(simulate, c, objective, seed=seed, **{"maxiter": 8, "popsize": 5, **kw})
         return searched[key]
 
     monkeypatch.setattr(design_module, "design", cached)

@@ -60,11 +60,9 @@ def check_parameters(r, truth: dict) -> list:
     return rows
 
 
-# the fast suite (-m "not slow") keeps one case; the whole suite runs them all
-FAST_CASES = {"none, 3 rates"}
-
-
-@pytest.mark.parametrize("name", [n if n in FAST_CASES else pytest.param(n, marks=pytest.mark.slow) for n in CASES])
+# 10-60 s each: the whole suite runs them, the fast one (-m "not slow") none
+@pytest.mark.slow
+@pytest.mark.parametrize("name", list(CASES))
 def test_battery_case(tmp_path, name):
     effect, kw, expected, truth = CASES[name]
     path, _ = hidden_effect_dataset(tmp_path / "data", effect, **kw)
@@ -107,6 +105,7 @@ def test_battery_grain_growth_on_one_isothermal_curve(tmp_path):
     assert "dH_gb_11 | " in text and "not identifiable" in text
 
 
+@pytest.mark.slow
 def test_a_fit_that_cannot_converge_says_so(tmp_path):
     """Ten model evaluations cannot fit three parameters: the baseline reports that it did not
     converge, and no candidate is judged on such a fit."""
