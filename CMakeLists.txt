@@ -98,7 +98,9 @@ set_source_files_properties(${PLUGIN_SOURCES} PROPERTIES COMPILE_OPTIONS "-Wall;
 
 # --- the reduced model's kernel for Python (liggghts_sinter.loop.reduced, ctypes): the plugin's
 # own contact-law headers behind a C ABI, no LIGGGHTS, no MPI -> build/lib/libsinter_kernel.so
-add_library(sinter_kernel SHARED "${CMAKE_SOURCE_DIR}/src_plugin/c_api/sinter_kernel.cpp")
+# and the force-biased packer of the dense specimen (liggghts_sinter.specimen.force_biased)
+add_library(sinter_kernel SHARED "${CMAKE_SOURCE_DIR}/src_plugin/c_api/sinter_kernel.cpp"
+            "${CMAKE_SOURCE_DIR}/src_plugin/c_api/force_biased_packing.cpp")
 set_target_properties(sinter_kernel PROPERTIES LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/lib")
 target_include_directories(sinter_kernel PRIVATE "${CMAKE_SOURCE_DIR}/src_plugin" "${CMAKE_BINARY_DIR}/generated")
 target_compile_options(sinter_kernel PRIVATE -Wall -Wextra)

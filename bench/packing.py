@@ -4,9 +4,12 @@
 (A77). Printed: the generator's time of each (its checks.json) and their ratio, the packing fraction of the specimen (and at the
 jam), coordination per phase, fabric ratio, largest overlap, the pair-distance distribution
 (the polydisperse radial distribution function, d_ij / (r_i + r_j)) and, unless --no-loading, the
-cycle's rho_rel after its loading to 30 MPa (in.cycle run to the first row of stage 2).
+cycle's rho_rel after its loading to 30 MPa (in.cycle run to the first row of stage 2). With
+--large SCALE, also the force-biased packer alone on Table 1's distributions at SCALE (20: about
+10^5 particles): its time, packing fraction and whether it jammed.
 
     python3 bench/packing.py [--np 2] [--seed 1] [--work build/bench_packing] [--no-loading] [--reuse]
+                             [--large 20]
 
 Results: bench/results/packing.json (rendered in docs/performance.md).
 """
@@ -38,13 +41,14 @@ def _env() -> dict:
             "PYTHONPATH": str(REPO / "postproc" / "src")}
 
 
-def generate(folder: Path, packer: str, binary: Path, nprocs: int, seed: int, reuse: bool = False) -> float:
+def generate(folder: Path, packer: str, binary: Path, nprocs: int, seed: int, reuse: bool = False,
+             scale: float = 1.0) -> float:
     """The dense specimen as run-example.sh makes it, with ``packer`` (``reuse``: the one in folder
     if there is one); the generator's own wall seconds (checks.json)."""
     checks = folder / "checks.json"
     if reuse and checks.exists() and json.loads(checks.read_text()).get("ok"):
         return json.loads(checks.read_text())["time_total_s"]
-    p = subprocess.run([sys.executable, "-m", "liggghts_sinter", "generate", "--out", str(folder), "--scale", "1",
+    p = subprocess.run([sys.executable, "-m", "liggghts_sinter", "generate", "--out", str(folder), "--scale", f"{scale:g}",
                         "--seed", str(seed), "--mass-scale", "1e10", "--np", str(nprocs), "--materials",
                         str(MATERIAL_TABLE), "--liggghts", str(binary), "--dense", "--packer", packer],
                        env=_env(), capture_output=True, text=True)
@@ -151,6 +155,17 @@ def compare(work: Path, binary: Path, nprocs: int, seed: int = 1, loading: bool 
     return res, rows
 
 
+def large(work: Path, binary: Path, seed: int, scale: float) -> dict:
+    """The force-biased packer alone at ``scale``: particles, wall seconds, packing fraction, jammed."""
+    folder = work / f"force-biased-scale{scale:g}"
+    print(f"packing: generate --dense --scale {scale:g} (force-biased) ...", flush=True)
+    seconds = generate(folder, "force-biased", binary, 1, seed, scale=scale)
+    meta = json.loads((folder / "checks.json").read_text())
+    return dict(scale=scale, particles=meta["atoms"], seconds=seconds, packing_seconds=meta["time_pack_s"],
+                iterations=meta["packing"]["iterations"], packing_fraction=meta["packing_fraction"],
+                jammed=meta["packing"]["jammed"], largest_overlap=meta["packing"]["max_overlap"])
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--np", type=int, default=2)
@@ -159,6 +174,7 @@ def main() -> None:
     ap.add_argument("--work", type=Path, default=REPO / "build" / "bench_packing")
     ap.add_argument("--no-loading", action="store_true", help="without the cycle's loading from each specimen")
     ap.add_argument("--reuse", action="store_true", help="the specimens already in WORK (their checks.json times)")
+    ap.add_argument("--large", type=float, metavar="SCALE", help="also the force-biased packer alone at this scale")
     a = ap.parse_args()
     if not a.bin.exists():
         sys.exit(f"ERROR: no LIGGGHTS binary at {a.bin} (build with scripts/setup.sh, or --bin)")
@@ -166,6 +182,13 @@ def main() -> None:
     res, rows = compare(a.work, a.bin.resolve(), a.np, a.seed, not a.no_loading, a.reuse)
     print("\n" + table(f"Dense Table 1 specimen, seed {a.seed}, {a.np} ranks: LIGGGHTS contraction vs force-biased",
                        ["", "liggghts", "force-biased", "ratio / difference"], rows))
+    if a.large:
+        res["large"] = large(a.work, a.bin.resolve(), a.seed, a.large)
+        res["command"] += f" --large {a.large:g}"
+        g = res["large"]
+        print(f"\nforce-biased packer at scale {a.large:g}: {g['particles']} particles in {g['seconds']:.0f} s "
+              f"(packing {g['packing_seconds']:.0f} s, {g['iterations']} pushes), "
+              f"{'jammed' if g['jammed'] else 'NOT jammed'} at {g['packing_fraction']:.4f}")
     (BENCH / "results").mkdir(exist_ok=True)
     path = BENCH / "results" / "packing.json"
     path.write_text(json.dumps(res, indent=1) + "\n")

@@ -1,5 +1,5 @@
 """The C++ unit tests of the plugin's LIGGGHTS-free headers (tests/cpp: the law, the contact's life,
-the pair constants, the piecewise program, the density measure, the census geometry): built with
+the pair constants, the piecewise program, the density measure, the census geometry, the packer): built with
 CMake without LIGGGHTS into BUILD/unit and run, one pytest case per test program."""
 from __future__ import annotations
 
@@ -29,7 +29,7 @@ def built() -> Path:
 
 def test_every_header_test_is_found():
     assert {"test_sinter_law", "test_sinter_contact", "test_pair_constants", "test_piecewise_program",
-            "test_density_measure", "test_contact_census"} <= set(PROGRAMS)
+            "test_density_measure", "test_contact_census", "test_force_biased_packing"} <= set(PROGRAMS)
 
 
 @pytest.mark.parametrize("program", PROGRAMS)

@@ -2,7 +2,7 @@
 independently of the module (brute force and own KD-tree passes for overlaps, contacts, fabric)
 against physical facts: equal spheres jam in the random-close-packing range 0.62-0.66 (Berryman
 1983; force-biased packings ~0.64), a broad mixture packs denser, the contact network of a random
-packing is isotropic. Numpy only: no LIGGGHTS."""
+packing is isotropic. The kernel library and numpy: no LIGGGHTS."""
 import json
 
 import numpy as np
@@ -83,7 +83,6 @@ def test_equal_spheres_jam_at_random_close_packing_without_overlap(monodisperse)
     assert 5.0 <= 2 * len(i) / len(r) <= 8.0
 
 
-@pytest.mark.slow
 def test_table1_mixture_jams_denser_isotropic_and_without_overlap(mixture, monodisperse):
     r, L, x, scale, info, types = mixture
     assert info["jammed"]

@@ -1,7 +1,7 @@
 # Unit tests of the plugin's headers that have no LIGGGHTS types (the law, the contact's life, the
-# pair constants, the piecewise program, the density measure, the census geometry). Built without
-# LIGGGHTS, as LAMMPS tests its granular kernels apart from its pair styles; run by
-# tests/test_cpp_units.py (so by ./run-tests.sh):
+# pair constants, the piecewise program, the density measure, the census geometry, the force-biased
+# packer). Built without LIGGGHTS, as LAMMPS tests its granular kernels apart from its pair
+# styles; run by tests/test_cpp_units.py (so by ./run-tests.sh):
 #   cmake -S tests/cpp -B build/unit && cmake --build build/unit && ctest --test-dir build/unit
 cmake_minimum_required(VERSION 3.18)
 project(liggghts_sinter_unit_tests CXX)

@@ -1,16 +1,12 @@
 """The reduced model: one representative contact per pair of particle types, advanced by the
 plugin's own kernel (``src_plugin/unit_cell_model.h`` on ``sinter_contact.h`` /
-``sinter_pair_constants.h`` and the effect headers), loaded with ctypes from
-``libsinter_kernel.so`` (built by ``scripts/setup.sh`` next to the liggghts binary).
-
-Library lookup: env ``LIGGGHTS_SINTER_KERNEL``, else ``$LIGGGHTS_BIN/../lib/libsinter_kernel.so``,
-else the worktree's ``build/lib``. Model and its closures: docs (README "Forward models and
-candidate effects", A53-A54)."""
+``sinter_pair_constants.h`` and the effect headers) in ``libsinter_kernel.so``
+(:mod:`liggghts_sinter.kernel_library`). Model and its closures: docs (README "Forward models
+and candidate effects", A53-A54)."""
 from __future__ import annotations
 
 import ctypes
 import math
-import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -18,6 +14,7 @@ import numpy as np
 import pandas as pd
 
 from .. import materials as material_tables
+from ..kernel_library import kernel_library
 from .effects import resolve
 from .params import check_params, pair_constant, pair_diffusion
 from .schedule import KELVIN, Schedule
@@ -25,35 +22,8 @@ from .schedule import KELVIN, Schedule
 __all__ = ["ReducedSystem", "simulate_reduced", "kernel_library", "with_params", "default_closure_density",
            "GERMAN_Z_SLOPE"]
 
-KERNEL_NAME = "libsinter_kernel.so"
 GERMAN_Z_SLOPE = 11.0          # Z = 2 + 11 rho^2 (German 2014), as unit_cell_model.h
 OUT_COLUMNS = ("t", "T_furnace", "T", "rho", "Z", "G")
-_lib = None
-
-
-def kernel_library() -> ctypes.CDLL:
-    """The kernel's shared library (cached); FileNotFoundError naming the paths tried."""
-    global _lib
-    if _lib is not None:
-        return _lib
-    tried = []
-    if os.environ.get("LIGGGHTS_SINTER_KERNEL"):
-        tried.append(Path(os.environ["LIGGGHTS_SINTER_KERNEL"]))
-    if os.environ.get("LIGGGHTS_BIN"):
-        tried.append(Path(os.environ["LIGGGHTS_BIN"]).resolve().parent.parent / "lib" / KERNEL_NAME)
-    tried.append(Path(__file__).resolve().parents[4] / "build" / "lib" / KERNEL_NAME)
-    for path in tried:
-        if path.is_file():
-            lib = ctypes.CDLL(str(path))
-            lib.sinter_kernel_n_constants.restype = ctypes.c_int
-            lib.sinter_kernel_constant_name.restype = ctypes.c_char_p
-            lib.sinter_kernel_constant_name.argtypes = [ctypes.c_int]
-            lib.sinter_kernel_run.restype = ctypes.c_int
-            lib.sinter_kernel_default_closure_density.restype = ctypes.c_double
-            _lib = lib
-            return lib
-    raise FileNotFoundError("no reduced-model kernel " + KERNEL_NAME + " (tried: " + ", ".join(map(str, tried))
-                            + "); build it with scripts/setup.sh or set LIGGGHTS_SINTER_KERNEL")
 
 
 @dataclass(frozen=True)

@@ -8,7 +8,7 @@ contraction of the boundaries. Here, by concern:
 * :mod:`.packing`: the loose random packing, contacts, fabric and uniformity measures;
 * :mod:`.data_file`: writing the LAMMPS data file;
 * :mod:`.dilution`: a loose specimen that holds together, as a diluted jammed one (A69);
-* :mod:`.force_biased`: the jammed specimen by the force-biased algorithm, in Python;
+* :mod:`.force_biased`: the jammed specimen by the force-biased algorithm (the kernel library's C++);
 * :mod:`.generator`: the whole procedure with the LIGGGHTS compaction run.
 
 All functions take lengths in metres unless the name says ``_um``.

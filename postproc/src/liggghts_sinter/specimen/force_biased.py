@@ -1,23 +1,17 @@
 """Dense random packing of polydisperse spheres in a periodic box by the force-biased algorithm
 (Jodrey & Tory 1985; Moscinski & Bargiel 1989; Bezrukov, Bargiel & Stoyan 2002; as in Baranau &
-Tallarek's PackingGeneration): the jammed specimen of A32 in seconds, not a long LIGGGHTS run.
+Tallarek's PackingGeneration): the jammed specimen of A32 (A77) in seconds, not a long LIGGGHTS run.
 
-Each sphere has an outer radius s_out r_i (a common factor that shrinks) and an inner one s_in r_i,
-s_in = min d_ij / (r_i + r_j), the largest factor without overlap, which gives the true packing
-fraction. Overlapping outer spheres push each other apart along their centre line with the force
-k_ij h_ij (h_ij the overlap, k_ij = r_i r_j / (r_i + r_j), the stiffness of elastic spheres), moved
-by FIRE steps (Bitzek et al. 2006) with masses r_i: every pair has the same k / m, so one step
-suits all sizes. Once the outer packing is relaxed (force balance within ``force_tolerance``),
-s_out shrinks by ``contraction`` x the outer spheres' mean relative overlap (plus the meeting
-tolerance), which slows as the outer and inner packing fractions close in. The run ends when the
-two meet, the jam, or after ``max_iterations`` pushes.
-
-:func:`write_packed_specimen` writes the generator's files from it: a specimen without overlaps,
-so force-free as it is. Not yet the default of ``generate --dense``: its start of the cycle is still
-to be compared with the LIGGGHTS route's (A77).
+The algorithm runs in the plugin's kernel library (``src_plugin/packing/force_biased_packing.h``,
+:mod:`liggghts_sinter.kernel_library`): outer spheres s_out r_i, pushed apart by their overlaps and
+relaxed by FIRE, shrink until they meet the inner ones s_in r_i, s_in the largest factor without
+overlap. This module checks the input, makes the random start and measures the result afresh
+(overlaps by a KD-tree search). :func:`write_packed_specimen` writes the generator's files from
+it: a specimen without overlaps, so force-free as it is.
 """
 from __future__ import annotations
 
+import ctypes
 import shutil
 import time
 from pathlib import Path
@@ -26,6 +20,7 @@ import numpy as np
 import pandas as pd
 from scipy.spatial import cKDTree
 
+from ..kernel_library import STAGE_CALLBACK, kernel_library
 from .data_file import write_data, write_dump
 
 __all__ = ["PHI_START", "CONTRACTION", "FORCE_TOLERANCE", "MEET_TOLERANCE", "MAX_ITERATIONS",
@@ -36,12 +31,6 @@ CONTRACTION = 0.9       # s_out shrinks by this x the mean relative overlap per 
 FORCE_TOLERANCE = 0.02  # relaxed: r.m.s. net force on touching spheres / mean contact force
 MEET_TOLERANCE = 1e-4   # jammed: (s_out - s_in) / s_in below this
 MAX_ITERATIONS = 100_000
-STAGE_ITERATIONS = 3000     # pushes per stage at most: the contraction goes on unrelaxed after that
-GROWTH = 1.02               # s_out factor when the start proves to be below the jam
-# FIRE (Bitzek et al. 2006), lengths in median radii
-FIRE_DT0, FIRE_DTMAX, FIRE_NMIN, FIRE_INC, FIRE_DEC, FIRE_ALPHA0, FIRE_FALPHA = 0.1, 0.5, 5, 1.1, 0.5, 0.1, 0.99
-MAX_MOVE = 0.1          # largest step of a sphere per push [median radii]
-SKIN_OUTER, SKIN_INNER = 3.5, 0.5   # neighbour-list skins [median radii]: tree-built list, pair list
 SIZE_CLASSES = 6        # radius classes (factor 2 apart) searched pairwise: a broad mixture in few trees
 
 
@@ -120,7 +109,7 @@ def force_biased_packing(radii, box_lengths, seed: int = 1, max_iterations: int 
     """Jam spheres of ``radii`` (their proportions kept) in the periodic box ``box_lengths`` (edge or 3).
 
     Start: ``positions`` or uniform random ones (``seed``), outer packing fraction ``phi_start``
-    (raised by GROWTH while the outer spheres relax apart before the first contraction: the start
+    (raised by 2 % while the outer spheres relax apart before the first contraction: the start
     was below the jam). Jammed: (s_out - s_in) / s_in < ``tolerance``. Returns (positions in
     [0, L), scale, info): the spheres of radius scale * radii do not overlap (scale = s_in). info:
     packing_fraction (at scale), packing_fraction_outer, jammed, stopped ("jammed" or
@@ -138,86 +127,33 @@ def force_biased_packing(radii, box_lengths, seed: int = 1, max_iterations: int 
     r, L = r / unit, L / unit             # median radius 1: the FIRE and list constants are in it
     rng = np.random.default_rng(seed)
     x = positions / unit if positions is not None else rng.uniform(0.0, 1.0, (n, 3)) * L
-    x = _wrap(x, L)
+    x = np.ascontiguousarray(_wrap(x, L))
     phi_nominal = np.sum(4 / 3 * np.pi * r ** 3) / np.prod(L)
-    mass = r.copy()
-    v = np.zeros_like(x)
-    dt, alpha, n_positive = FIRE_DT0, FIRE_ALPHA0, 0
-    s_in, stage_pushes, stages, builds, contracted, jammed = 0.0, 0, 0, 0, False, False
-    outer = None                            # (i, j, shift, r_i + r_j, reduced radius), x at its search
-    inner = None                            # indices into outer, x at its selection
-    it = 0
-    for it in range(1, max_iterations + 1):
-        if outer is None or np.max(np.sum((x - outer[1]) ** 2, axis=1)) > ((SKIN_OUTER - SKIN_INNER) / 2) ** 2:
-            i, j, shift = _pairs_within(x, r, L, s_out, SKIN_OUTER)
-            rs = r[i] + r[j]
-            outer = ((i, j, np.ascontiguousarray(shift.T), rs, r[i] * r[j] / rs), x.copy())
-            inner, builds = None, builds + 1
-        if inner is None or np.max(np.sum((x - inner[1]) ** 2, axis=1)) > (SKIN_INNER / 2) ** 2:
-            i, j, shift, rs, _ = outer[0]
-            d = np.take(x.T, j, axis=1) - np.take(x.T, i, axis=1) + shift
-            near = np.flatnonzero(np.sqrt(np.einsum("ij,ij->j", d, d)) < s_out * rs + SKIN_INNER)
-            pi, pj, psh, prs, pk = (a[..., near] for a in outer[0])
-            inner = ((pi, pj, np.ascontiguousarray(psh), prs, pk), x.copy())
-        pi, pj, psh, prs, pk = inner[0]
-        d = np.take(x.T, pj, axis=1) - np.take(x.T, pi, axis=1) + psh
-        dist = np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
-        ratio = dist / prs
-        # pairs off the list are farther than s_out (r_i + r_j): s_in is exact while below s_out
-        s_in = min(float(ratio.min()), s_out) if len(ratio) else s_out
-        if s_out - s_in < tolerance * s_in:
-            if contracted:
-                jammed = True
-                break
-            s_out *= GROWTH                 # relaxed apart before any contraction: below the jam
-            outer, inner, v[:] = None, None, 0.0
-            continue
-        o = np.flatnonzero(ratio < s_out)
-        io, jo = pi[o], pj[o]
-        h = s_out * prs[o] - dist[o]
-        fc = pk[o] * h
-        f = d[:, o] * (fc / dist[o])
-        F = np.empty((n, 3))
-        for c in range(3):
-            F[:, c] = np.bincount(jo, f[c], n) - np.bincount(io, f[c], n)
-        touching = (np.bincount(io, minlength=n) + np.bincount(jo, minlength=n)) > 0
-        residual = np.sqrt(np.mean(np.sum(F[touching] ** 2, axis=1))) / fc.mean()
-        stage_pushes += 1
-        if residual < force_tolerance or stage_pushes >= STAGE_ITERATIONS:
-            # + tolerance: near the jam the mean overlap vanishes; a step of the meeting tolerance
-            # below it lets the outer spheres relax apart, where they meet the inner ones
-            s_out *= 1.0 - contraction * float(np.mean(h / (s_out * prs[o]))) - tolerance
-            stages, stage_pushes, contracted = stages + 1, 0, True
-            if progress is not None:
-                progress(dict(stage=stages, iterations=it, phi_outer=phi_nominal * s_out ** 3,
-                              phi_inner=phi_nominal * s_in ** 3, residual=residual))
-            v[:], alpha, n_positive = 0.0, FIRE_ALPHA0, 0
-            continue
-        a = F / mass[:, None]
-        if np.sum(F * v) > 0:               # FIRE: downhill, steer the velocity along the force, speed up
-            vn, an = np.sqrt(np.sum(mass[:, None] * v * v)), np.sqrt(np.sum(mass[:, None] * a * a))
-            v = (1 - alpha) * v + alpha * vn / an * a
-            n_positive += 1
-            if n_positive > FIRE_NMIN:
-                dt, alpha = min(dt * FIRE_INC, FIRE_DTMAX), alpha * FIRE_FALPHA
-        else:                               # uphill: stop, smaller steps
-            v[:], dt, alpha, n_positive = 0.0, dt * FIRE_DEC, FIRE_ALPHA0, 0
-        v += a * dt
-        step = v * dt
-        largest = np.max(np.abs(step))
-        if largest > MAX_MOVE:
-            step *= MAX_MOVE / largest
-        x += step
+
+    def report(stage, iterations, s_o, s_i, residual):
+        progress(dict(stage=stage, iterations=iterations, phi_outer=phi_nominal * s_o ** 3,
+                      phi_inner=phi_nominal * s_i ** 3, residual=residual))
+
+    callback = STAGE_CALLBACK(report) if progress is not None else STAGE_CALLBACK()
+    state = np.zeros(6)
+    msg = ctypes.create_string_buffer(512)
+    pd_ = ctypes.POINTER(ctypes.c_double)
+    r = np.ascontiguousarray(r)
+    rc = kernel_library().sinter_packing_force_biased(
+        n, x.ctypes.data_as(pd_), r.ctypes.data_as(pd_), np.ascontiguousarray(L).ctypes.data_as(pd_), s_out,
+        int(max_iterations), tolerance, contraction, force_tolerance, callback, state.ctypes.data_as(pd_), msg,
+        len(msg))
+    if rc != 0:
+        raise ValueError(f"force-biased packing: {msg.value.decode()}")
+    s_out, s_in, jammed, it, stages, builds = state
     x = _wrap(x, L)
-    # s_in afresh: after the last push (the cap) the pair list's value is one step old
-    i, j, shift = _pairs_within(x, r, L, s_out, 0.0)
-    s_in = min(float(np.min(np.linalg.norm(x[j] - x[i] + shift, axis=1) / (r[i] + r[j]))), s_out) if len(i) else s_out
     over = largest_overlaps(x, r * s_in, L)
     info = dict(packing_fraction=float(phi_nominal * s_in ** 3), packing_fraction_outer=float(phi_nominal * s_out ** 3),
-                jammed=jammed, stopped="jammed" if jammed else "max_iterations", iterations=it, stages=stages,
-                neighbour_builds=builds, max_overlap=float(max(over.max(), 0.0)) if len(over) else 0.0,
+                jammed=bool(jammed), stopped="jammed" if jammed else "max_iterations", iterations=int(it),
+                stages=int(stages), neighbour_builds=int(builds),
+                max_overlap=float(max(over.max(), 0.0)) if len(over) else 0.0,
                 tolerance=tolerance, time_s=time.perf_counter() - t0)
-    return x * unit, s_in, info
+    return x * unit, float(s_in), info
 
 
 def write_packed_specimen(out_dir, sizes, box, positions, densities, ntypes: int = 3, mass_scale: float = 1.0,

@@ -4,10 +4,11 @@ periodic box isotropically to the target packing fraction and relaxes it, and th
 is checked (:func:`liggghts_sinter.specimen.packing.analyse_specimen`). :func:`generate` runs the
 whole procedure (CLI: ``liggghts-sinter generate``). The material table and the LIGGGHTS binary
 are passed in (no path of the repository is assumed). ``packer="force-biased"`` makes the jammed
-specimen in Python instead (:mod:`.force_biased`).
+specimen without LIGGGHTS instead (:mod:`.force_biased`).
 """
 from __future__ import annotations
 
+import functools
 import json
 import math
 import os
@@ -165,7 +166,7 @@ def _log_checks(log, checks, gap, ncell) -> None:
 
 def generate(out_dir, materials, phases=None, scale: float = 1.0, seed: int = 1, phi_loose: float = 0.3,
              phi: float = 0.60, mass_scale: float = 1.0, compact: bool = True, nprocs: int = 1,
-             ncell: int = 3, gap: float = CONTACT_GAP, variables: dict | None = None, log=print,
+             ncell: int = 3, gap: float = CONTACT_GAP, variables: dict | None = None, log=None,
              liggghts=None, rho_max: float = box_safety.RHO_MAX, jam_pressure: float = 0.0,
              phi_start: float = DENSE_PHI_START, dilute: bool = False, packer: str = "liggghts") -> dict:
     """The procedure of Sec. 3.1 for the material table ``materials`` (a TOML file, e.g.
@@ -184,13 +185,14 @@ def generate(out_dir, materials, phases=None, scale: float = 1.0, seed: int = 1,
     is safe pressed to ``rho_max``, then particles removed at random down to ``phi``
     (:func:`~liggghts_sinter.specimen.dilution.dilute_specimen`; the jammed one stays as jammed.*).
     ``packer`` "force-biased": the jammed specimen (as with ``jam_pressure``) by
-    :func:`~liggghts_sinter.specimen.force_biased.write_packed_specimen` from the loose packing, in
-    Python, no LIGGGHTS (nor its relaxation: ``relaxed`` None); ``phi`` is the densest it may get.
+    :func:`~liggghts_sinter.specimen.force_biased.write_packed_specimen` from the loose packing,
+    without LIGGGHTS (nor its relaxation: ``relaxed`` None); ``phi`` is the densest it may get.
     Writes out_dir/checks.json and returns its content (statistics, timings, checks, ``ok``, and
     ``periodic_images``: box shape and caps)."""
     out = Path(out_dir)
     if packer not in PACKERS:
         raise ValueError(f"packer {packer!r}: one of {', '.join(PACKERS)}")
+    log = log or functools.partial(print, flush=True)     # flushed: the stages of a long packing show as they come
     force_biased = packer == "force-biased"
     table = material_tables.load(materials)
     phases = table1_phases(table) if phases is None else with_material_constants(phases, table)
@@ -234,7 +236,10 @@ def generate(out_dir, materials, phases=None, scale: float = 1.0, seed: int = 1,
         t1 = time.perf_counter()
         packed = write_packed_specimen(out, loose["sizes"], loose["box"], loose["positions"],
                                        {p["type"]: p["density"] for p in phases}, ntypes=table.ntypes,
-                                       mass_scale=mass_scale, seed=seed, gap=gap)
+                                       mass_scale=mass_scale, seed=seed, gap=gap,
+                                       progress=lambda p: log(f"force-biased packing: stage {p['stage']}, "
+                                                              f"{p['iterations']} pushes, packing fraction "
+                                                              f"{p['phi_inner']:.4f} (outer {p['phi_outer']:.4f})"))
         res.update(time_pack_s=time.perf_counter() - t1, packer=packer, packing=packed, relaxed=None,
                    jammed_at=packed["packing_fraction"] if packed["jammed"] else None)
         checks = analyse_specimen(out / "dense.dump", read_data_box(out / "dense.data"), ncell=ncell, gap=gap)
