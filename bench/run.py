@@ -11,8 +11,8 @@ bench/results/latest.json.
      compaction, sintering and bond states, against stock `model hertz tangential history`
      (goal <= 1.25x in every state); with --main-bin also main's binary (the previous law code).
   2. the full default cycle: --run-cycle runs it now (np ranks), --cycle RUN reads a finished run
-     (wall time, per-stage loop times, steps, final rho_rel); --cycle-ref RUN (today's path) and
-     --cycle-half RUN (halved time scale or 2x tighter tolerance) give the convergence checks.
+     (wall time, per-stage loop times, steps, final rho_rel); --cycle-ref RUN (another path) and
+     --cycle-half RUN (the target rate halved: a 2x tighter tolerance) give the convergence checks.
   3. MPI: 1 vs 2 ranks in the sintering state on the full and on a 2x2x1 replicated specimen
      (19 808 particles), with the atom imbalance max/mean (goal >= 1.7x); with --cycle-1rank RUN
      also the whole default cycle, its 1-rank run against --cycle's.
@@ -41,7 +41,7 @@ BENCH = Path(__file__).resolve().parent
 REPO = BENCH.parent
 RESULTS = BENCH / "results"
 STATES = ("compaction", "sintering", "bond")
-GOALS = {"law_cost": 1.25, "cycle_wall_s": 300.0, "halving_drho": 0.005, "ref_drho": 0.002,
+GOALS = {"law_cost": 1.25, "cycle_wall_s": 180.0, "halving_drho": 0.002, "ref_drho": 0.002,
          "mpi_speedup": 1.7, "size_ratio": 1.2}
 
 
@@ -320,8 +320,8 @@ def main() -> None:
     ap.add_argument("--cycle-specimen", type=Path, help="the specimen folder for --run-cycle (default: generated "
                     "once into WORK/specimen_dense with --dense, as run-example.sh)")
     ap.add_argument("--cycle", type=Path, help="a finished default-cycle folder to report (goal 2)")
-    ap.add_argument("--cycle-ref", type=Path, help="the same cycle on today's path (final rho_rel within 0.002)")
-    ap.add_argument("--cycle-half", type=Path, help="the same cycle with the time scale halved (< 0.005)")
+    ap.add_argument("--cycle-ref", type=Path, help="the same cycle on another path, e.g. the fixed scales (final rho_rel within 0.002)")
+    ap.add_argument("--cycle-half", type=Path, help="the same cycle with the adaptive target rate halved (final rho_rel within 0.002)")
     ap.add_argument("--cycle-1rank", type=Path, help="the same cycle on 1 rank (goal 3 on the full cycle: "
                     "its loop time against --cycle's)")
     a = ap.parse_args()
@@ -385,9 +385,9 @@ def main() -> None:
         rows += [[f"  stage {k}: {st['steps']} steps", st["seconds"], "", ""] for k, st in cyc["stages"].items()]
         rows.append(["steps", cyc["steps"], "", ""])
         rows.append(["final rho_rel", f"{cyc['rho_rel_final']:.5f}", "", ""])
-        rows.append(["|d rho| to the halved time scale", cyc.get("half_drho"), f"< {GOALS['halving_drho']}",
+        rows.append(["|d rho| to the halved target rate", cyc.get("half_drho"), f"< {GOALS['halving_drho']}",
                      verdict(cyc.get("half_drho"), GOALS["halving_drho"])])
-        rows.append(["|d rho| to today's path", cyc.get("ref_drho"), f"< {GOALS['ref_drho']}",
+        rows.append(["|d rho| to the reference path", cyc.get("ref_drho"), f"< {GOALS['ref_drho']}",
                      verdict(cyc.get("ref_drho"), GOALS["ref_drho"])])
         out.append(table(f"2. Full default cycle ({cyc['run']})", ["", "measured", "goal", ""], rows))
     else:

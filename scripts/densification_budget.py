@@ -21,12 +21,13 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "postproc" / "src"))
 
 from liggghts_sinter import cycle  # noqa: E402
+from liggghts_sinter.contact_layout import STATE_CODES  # noqa: E402
 from liggghts_sinter.compute.rearrangement import contact_turnover, non_affine_displacement  # noqa: E402
 from liggghts_sinter.compute.solid_fraction import box_lengths, union_volume_fraction  # noqa: E402
 from liggghts_sinter.readers.dump import read_dump_local_step, read_dump_step  # noqa: E402
 from liggghts_sinter.readers.log import read_thermo  # noqa: E402
 
-BOND = 2                    # contact state code of a bond (data/contact_layout.json)
+BOND = STATE_CODES["BOND"]   # contact state code of a bond (data/contact_layout.json)
 
 
 def _snapshot(run: Path, step: int):

@@ -228,9 +228,9 @@ def after_loading(specimen: Path, folder: Path, **variables):
 
 # The tests' reduced cycle (tests/test_cycle.py, tests/test_reduced_specimen.py): 1100 degC for 5 min,
 # default heating/cooling 20 degC/min, 30 MPa, on the 495-particle specimen (scale 0.1, seed 4), in.cycle's
-# default path (the adaptive time scale, A70: ~160 000 steps). One periodic restart, written in the
-# hold (stage 3: steps ~110 800-130 000 on 1 rank, measured), not at a stage end, on a multiple of the
+# default path (the adaptive time scale, A70: ~96 000 steps). One periodic restart, written in the
+# hold (stage 3: steps ~61 900-72 700 on 1 rank, measured), not at a stage end, on a multiple of the
 # stages' 10 000-step chunks (where the uninterrupted run also asks for its next output steps).
 REDUCED_PROCESS = {"Ts": 1100, "ts": 5, "p": 30}
-REDUCED_RESTART_EVERY = 120000
-REDUCED_RESUME_STEP = 120000
+REDUCED_RESTART_EVERY = 70000
+REDUCED_RESUME_STEP = 70000

@@ -406,7 +406,7 @@ def test_pressed_state_on_1_2_and_4_ranks(rank_runs, tmp_path, nprocs):
 @pytest.mark.mpi
 @pytest.mark.parametrize("nprocs,neck_tol,other_pairs", [(2, 1e-9, 0), (1, 1e-3, 2), (4, 1e-3, 2)])
 def test_restart_written_on_2_ranks_resumed_on_any(rank_runs, tmp_path, nprocs, neck_tol, other_pairs):
-    """cycle.120000.restart of the 2-rank run (mid-hold) resumed on 1, 2 and 4 ranks (resume_step, the
+    """cycle.70000.restart of the 2-rank run (mid-hold) resumed on 1, 2 and 4 ranks (resume_step, the
     same restart_every) follows the 2-rank run from the same state: at every thermo row rho_rel within
     1e-6 (another rank count: 1e-5) and the contacts of each type within 2 % (measured: identical counts, rho_rel within 1e-8);
     at every snapshot the same pairs in the same states, every neck within neck_tol (on 2 ranks the
