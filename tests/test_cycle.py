@@ -18,6 +18,7 @@ import pandas as pd
 import pytest
 
 import liggghts_sinter
+from liggghts_sinter.loop.dem import QUASI_STATIC_KE_EL
 from harness import MATERIALS, REDUCED_PROCESS, REDUCED_RESTART_EVERY, REDUCED_RESUME_STEP, REPO, after_loading, check_finite_thermo, \
     cycle_rows, unique_pairs, liggghts_binary, material_include, material_table, mpi_env, precise_cycle
 
@@ -113,11 +114,12 @@ def test_cycle_stages_densification_pressure(cycle, specimen):
     assert err[held].max() < 0.10 and err[held].mean() < 0.025, (err[held].max(), err[held].mean())
     assert err[th.stage == 3].max() < 0.06, err[th.stage == 3].max()
     held = th[held]
-    # quasi-static: kinetic << elastic energy while loaded and hot. ke_el grows about as the square of
-    # the strain rate in simulated time (A70): at the default target 0.8 1/s measured 0.027, at 790-910
-    # degC where this loose packing densifies by rearrangement; that it does not move the result is
-    # what test_tightening_the_adaptive_rate and the fixed path's comparison check
-    assert held.ke_el.max() < 5e-2, held.ke_el.max()
+    # quasi-static: kinetic << elastic energy while loaded and hot, below the DEM runs' bound (A68).
+    # ke_el grows about as the square of the strain rate in simulated time (A70): at the default target
+    # 0.8 1/s measured 0.027, at 790-910 degC where this loose packing densifies by rearrangement; that
+    # it does not move the result is what test_tightening_the_adaptive_rate and the fixed path's
+    # comparison check
+    assert held.ke_el.max() < QUASI_STATIC_KE_EL, held.ke_el.max()
     # unloaded at the end
     assert abs(th.p_zz.iloc[-1]) < 0.01 * P
     # Eq. (16): rho_theo back at its room-temperature value after cooling
