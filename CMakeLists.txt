@@ -8,8 +8,10 @@ project(liggghts_sinter C CXX)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
-# Same optimisation as LIGGGHTS' own CMakeLists (C++11: LIGGGHTS does not build as C++17 cleanly).
-set(CMAKE_CXX_FLAGS_RELEASE "-O2 -funroll-loops -fstrict-aliasing" CACHE STRING "" FORCE)
+# Same optimisation as LIGGGHTS' own CMakeLists (C++11: LIGGGHTS does not build as C++17 cleanly);
+# another set for a build beside it: -DSINTER_OPT_FLAGS="-O3 -march=native" (docs/performance.md).
+set(SINTER_OPT_FLAGS "-O2 -funroll-loops -fstrict-aliasing" CACHE STRING "optimisation flags of the Release build")
+set(CMAKE_CXX_FLAGS_RELEASE "${SINTER_OPT_FLAGS}" CACHE STRING "" FORCE)
 set(CMAKE_CXX_STANDARD 11)
 set(CMAKE_CXX_EXTENSIONS OFF)
 

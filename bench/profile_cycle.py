@@ -4,6 +4,7 @@ finished cycle's stage restarts, under `perf record` (sampling, self time per fu
 LIGGGHTS' own timing breakdown (Pair / Neigh / Comm / Output / Other) beside it.
 
     python3 bench/profile_cycle.py --cycle RUN [--steps 10000] [--np 2] [--stages 1,3,4,5] [--no-perf]
+    python3 bench/profile_cycle.py --cycle RUN --compare-bin OTHER [OTHER ...] [--repeats 3] [--steps 5000]
 
 RUN is a finished default-cycle folder (run-example.sh OUT, or bench/run.py --run-cycle): its
 in.cycle, materials.in, specimen/dense.data and stage_K.restart. Stage K starts from
@@ -13,6 +14,11 @@ steps are the cold heating below T_on; the hot heating is the sintering state of
 Functions are grouped by what they are (the law, LIGGGHTS' contact loop, communication, ...).
 Prints a markdown table and writes bench/results/profile.json. Without perf, only the LIGGGHTS
 breakdown is printed.
+
+--compare-bin OTHER [OTHER ...]: builds side by side instead (no perf): each stage runs with --bin
+and every OTHER in turn, --repeats times; prints the median and the best ms/step of each and the
+ratios to --bin, stage by stage and weighted by RUN's own steps per stage (stage 2's counted as
+stage 3's), and writes bench/results/profile_compare.json.
 """
 from __future__ import annotations
 
@@ -22,11 +28,12 @@ import json
 import platform
 import re
 import shutil
+import statistics
 import subprocess
 import sys
 from pathlib import Path
 
-from run import REPO, RESULTS, STAGES as STAGE_NAMES, command, env, loops, table
+from run import REPO, RESULTS, STAGES as STAGE_NAMES, command, env, loops, stage_loops, table
 
 # (group, pattern on the symbol): the first match names a function's group
 GROUPS = (
@@ -118,6 +125,70 @@ def profile_stage(run: Path, stage: int, steps: int, nprocs: int, work: Path, bi
     return row
 
 
+def cycle_stage_steps(run: Path, stages: list[int]) -> dict[int, int]:
+    """Steps per stage of the finished run; stage 2 (heating) is folded into the measured stage it
+    resembles most: its steps count as stage 3's (sintering) when 2 is not measured."""
+    by_name = stage_loops((run / "log.lammps").read_text(errors="replace"))["stages"]
+    per = {k: by_name[name]["steps"] for k, name in STAGE_NAMES.items() if name in by_name}
+    if 2 not in stages and 3 in stages:
+        per[3] = per.get(3, 0) + per.pop(2, 0)
+    return {s: per.get(s, 0) for s in stages}
+
+
+def build_flags(binary: Path) -> str:
+    """The optimisation flags of the CMake build a binary sits in (BUILD/bin/liggghts), "" if unknown."""
+    cache = binary.parent.parent / "CMakeCache.txt"
+    if not cache.is_file():
+        return ""
+    m = re.search(r"^CMAKE_CXX_FLAGS_RELEASE:STRING=(.*)$", cache.read_text(errors="replace"), re.M)
+    return m.group(1).strip() if m else ""
+
+
+def compare(run: Path, stages: list[int], a, others: list[Path]) -> None:
+    """Median and best ms/step of --bin and each OTHER per stage, runs interleaved; the ratios to
+    --bin, stage by stage and weighted by the run's steps per stage."""
+    binaries = {"bin": a.bin.resolve()}
+    binaries.update({f"other{k + 1}": o.resolve() for k, o in enumerate(others)})
+    rows = []
+    for s in stages:
+        samples = {name: [] for name in binaries}
+        for r in range(a.repeats):
+            for name, binary in binaries.items():
+                row = profile_stage(run, s, a.steps, a.np, a.work, binary, False)
+                samples[name].append(row["ms_per_step"])
+                print(f"stage {s} repeat {r + 1} {name}: {row['ms_per_step']:.3f} ms/step", flush=True)
+        med = {n: statistics.median(v) for n, v in samples.items()}
+        best = {n: min(v) for n, v in samples.items()}
+        rows.append({"stage": s, "name": STAGE_NAMES[s], "samples": samples, "median": med, "best": best,
+                     "ratio_median": {n: med[n] / med["bin"] for n in samples if n != "bin"},
+                     "ratio_best": {n: best[n] / best["bin"] for n in samples if n != "bin"}})
+    weights = cycle_stage_steps(run, stages)
+    names = list(binaries)
+    header = ["stage", "cycle steps"] + [f"{n} ms/step" for n in names] + [f"{n}/bin" for n in names[1:]]
+    body, totals = [], {}
+    for est in ("median", "best"):
+        for r in rows:
+            m = r[est]
+            body.append([f"{r['stage']} {r['name']} ({est})", weights[r["stage"]]] + [f"{m[n]:.3g}" for n in names] +
+                        [f"{m[n] / m['bin']:.3f}" for n in names[1:]])
+        totals[est] = {n: sum(weights[r["stage"]] * r[est][n] for r in rows) / 1e3 for n in names}
+        t = totals[est]
+        body.append([f"cycle, weighted ({est})", sum(weights.values())] + [f"{t[n]:.1f} s" for n in names] +
+                    [f"{t[n] / t['bin']:.3f}" for n in names[1:]])
+    flags = {n: build_flags(b) for n, b in binaries.items()}
+    legend = "\n".join(f"  {n}: {b}" + (f" ({flags[n]})" if flags[n] else "") for n, b in binaries.items())
+    print(table(f"builds side by side, {a.steps} steps per stage, {a.np} rank(s), {a.repeats} interleaved runs "
+                f"each (median and best)\n{legend}", header, body))
+    RESULTS.mkdir(exist_ok=True)
+    doc = {"date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+           "machine": platform.processor() or platform.machine(), "cycle": str(a.cycle), "steps": a.steps,
+           "np": a.np, "repeats": a.repeats, "binaries": {n: str(b) for n, b in binaries.items()}, "flags": flags,
+           "stages": rows, "cycle_steps": weights, "cycle_seconds": totals,
+           "cycle_ratio": {est: {n: t[n] / t["bin"] for n in names[1:]} for est, t in totals.items()}}
+    (RESULTS / "profile_compare.json").write_text(json.dumps(doc, indent=1) + "\n")
+    print(f"written {RESULTS / 'profile_compare.json'}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cycle", type=Path, required=True, help="a finished default-cycle folder")
@@ -127,6 +198,8 @@ def main() -> None:
     ap.add_argument("--bin", type=Path, default=REPO / "build" / "bin" / "liggghts")
     ap.add_argument("--work", type=Path, default=REPO / "build" / "bench" / "profile")
     ap.add_argument("--no-perf", action="store_true", help="LIGGGHTS' timing breakdown only (no sampling)")
+    ap.add_argument("--compare-bin", type=Path, nargs="+", help="other binaries measured beside --bin (no perf)")
+    ap.add_argument("--repeats", type=int, default=3, help="interleaved runs per binary with --compare-bin")
     a = ap.parse_args()
     try:
         stages = sorted({int(s) for s in a.stages.split(",")})
@@ -141,6 +214,17 @@ def main() -> None:
             sys.exit(f"ERROR: {a.cycle / f} missing (--cycle needs a finished default-cycle folder)")
     if not a.bin.is_file():
         sys.exit(f"ERROR: no liggghts binary {a.bin} (bash scripts/setup.sh)")
+    if a.compare_bin is not None:
+        for other in a.compare_bin:
+            if not other.is_file():
+                sys.exit(f"ERROR: no binary {other} (--compare-bin)")
+        if a.repeats < 1:
+            sys.exit(f"ERROR: --repeats must be >= 1, got {a.repeats}")
+        if not (a.cycle / "log.lammps").is_file():
+            sys.exit(f"ERROR: {a.cycle / 'log.lammps'} missing (--compare-bin weights the stages by its steps)")
+        a.work.mkdir(parents=True, exist_ok=True)
+        compare(a.cycle.resolve(), stages, a, a.compare_bin)
+        return
     use_perf = shutil.which("perf") is not None and not a.no_perf
     if not use_perf and not a.no_perf:
         print("perf not found: LIGGGHTS' timing breakdown only", flush=True)

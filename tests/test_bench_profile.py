@@ -47,3 +47,27 @@ def test_perf_report_lines_and_groups():
     assert groups[1] == groups[2] == "ghost communication"
     assert groups[3].startswith("sinter law")
     assert prof.group_of("libc.so.6 __memset_avx512_unaligned_erms") == "other"
+
+
+def test_compare_weights_the_stages_by_the_runs_own_steps(tmp_path):
+    """--compare-bin's cycle estimate: each measured stage weighted by the finished run's steps in it,
+    the heating's counted as the hold's when stage 2 is not measured (its hot part sinters)."""
+    prof = load()
+    rows = []
+    for stage, steps in ((1, 100), (2, 700), (3, 300), (4, 50), (5, 20)):
+        rows += ["    Step          stage", f"  {steps * stage}  {stage}",
+                 f"Loop time of {steps / 1000} on 2 procs for {steps} steps with 10 atoms"]
+    (tmp_path / "log.lammps").write_text("\n".join(rows) + "\n")
+    assert prof.cycle_stage_steps(tmp_path, [1, 3, 4, 5]) == {1: 100, 3: 1000, 4: 50, 5: 20}
+    assert prof.cycle_stage_steps(tmp_path, [2, 3]) == {2: 700, 3: 300}
+
+
+def test_compare_names_each_builds_flags(tmp_path):
+    prof = load()
+    (tmp_path / "bin").mkdir()
+    binary = tmp_path / "bin" / "liggghts"
+    binary.write_text("")
+    assert prof.build_flags(binary) == ""                       # not in a CMake build folder
+    (tmp_path / "CMakeCache.txt").write_text("CMAKE_BUILD_TYPE:STRING=Release\n"
+                                             "CMAKE_CXX_FLAGS_RELEASE:STRING=-O3 -march=native\n")
+    assert prof.build_flags(binary) == "-O3 -march=native"
