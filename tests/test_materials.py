@@ -294,3 +294,21 @@ def test_generator_takes_the_alumina_table(tmp_path):
     atoms = [line.split() for line in lines[lines.index("Atoms") + 2:] if line.strip()]
     assert len(atoms) == round(0.05 * 3201)                   # Table 1: 3201 Al2O3 particles
     assert {a[1] for a in atoms} == {"1"} and {float(a[3]) for a in atoms} == {3970.0}
+
+
+def test_include_names_its_particle_types_for_the_postprocessing(tmp_path):
+    """The include's mat_name_K and mat_particle_types lines give the report its phase names, walls
+    left out; an include written before mat_particle_types existed is read from its header line."""
+    from liggghts_sinter.materials import PARTICLE_TYPES_VARIABLE, include_phase_names
+    for name, want in (("nial_al2o3", {1: "NiAl", 2: "Al2O3"}), ("alumina", {1: "Al2O3"})):
+        path = material_include(name)
+        assert include_phase_names(path) == want
+        text = path.read_text()
+        assert sum(PARTICLE_TYPES_VARIABLE in line for line in text.splitlines()) == 1
+        old = tmp_path / f"{name}_old.in"
+        old.write_text("".join(l for l in text.splitlines(True) if PARTICLE_TYPES_VARIABLE not in l))
+        assert include_phase_names(old) == want
+    other = tmp_path / "other.in"
+    other.write_text("variable E index 1e9\n")
+    with pytest.raises(ValueError, match="no particle types"):
+        include_phase_names(other)

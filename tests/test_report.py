@@ -176,3 +176,26 @@ def test_solid_fraction_snapshots_are_bounded(run, tmp_path):
     from liggghts_sinter.report import write_single_figures
     t = write_single_figures(CycleRun(run), tmp_path, ["fig08"], solid_fraction_snapshots=0)["fig08"][2]
     assert t.solid_fraction.isna().all() and (t.series == "run").all()
+
+
+def test_phase_names_come_from_the_runs_material_include(run, tmp_path):
+    """A run of another material system is labelled with its own phases (the include in the run
+    folder, as run-example.sh and the README put it there); without one, the paper's names."""
+    import shutil
+    from liggghts_sinter.materials import write_include
+    from harness import MATERIALS as TABLES
+    assert CycleRun(run).phase_names == {1: "NiAl", 2: "Al2O3"}
+    other = tmp_path / "run"
+    shutil.copytree(run, other)
+    write_include(TABLES / "alumina.toml", other / cycle.MATERIALS)
+    r = CycleRun(other)
+    assert r.phase_names == {1: "Al2O3"} and r.phase_source == str(other / cycle.MATERIALS)
+    k = key_numbers(r)
+    assert not any("NiAl" in key for key in k)
+    # the hand-built run's type 1 is the one phase now, type 2 is outside it: after loading its 5
+    # particles have the like contacts 1-2, 2-3, 1-4, 1-5 (the NiAl coordination 2.0 counted 2-6, 3-7 too)
+    assert k["coord_Al2O3_start_sintering"] == pytest.approx(8 / 5)
+    assert "contacts_Al2O3-Al2O3_start_sintering" in k and "mixed_share_after_loading" in k
+    assert cli(["report", str(other), "--out", str(tmp_path / "rep")]) == 0
+    md = (tmp_path / "rep" / "report.md").read_text()
+    assert "NiAl" not in md and "Phases (atom types): 1 Al2O3, from" in md

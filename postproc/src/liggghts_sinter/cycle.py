@@ -22,18 +22,21 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from .compute.micromechanics import PHASE_NAMES as PAPER_PHASE_NAMES
 from .contact_layout import INT_COLUMNS, local_columns
+from .materials import include_phase_names
 from .readers import (ReadError, frame_index, read_dump_last, read_dump_local, read_dump_local_step,
                       read_dump_step, read_thermo, require_columns, steps_text)
 
 LOG, PARTICLES, CONTACTS = "log.lammps", "particles.dump", "contacts.dump"
+MATERIALS = "materials.in"      # the run's material include (run-example.sh and the README copy it there)
 
 __all__ = [
-    "LOG", "PARTICLES", "CONTACTS", "STEPS_LEFT", "CONTACT_COUNT_PREFIX", "contact_count_columns", "THERMO_NAMES",
+    "LOG", "PARTICLES", "CONTACTS", "MATERIALS", "STEPS_LEFT", "CONTACT_COUNT_PREFIX", "contact_count_columns", "THERMO_NAMES",
     "THERMO_UNITS", "CYCLE_CONTACT_COLUMNS",
     "STAGE_NAMES", "SINTERING_STAGES", "PARTICLE_COLUMNS",
     "run_file", "short_thermo_name", "friendly_thermo", "read_cycle_thermo", "thermo_series",
-    "stage_end_steps", "wall_time", "check_particles", "contact_frames", "snapshot_steps",
+    "stage_end_steps", "wall_time", "phase_names", "check_particles", "contact_frames", "snapshot_steps",
     "read_snapshot", "read_snapshots",
 ]
 
@@ -161,7 +164,14 @@ def wall_time(run) -> dict:
     return {"loop_s": loop, "procs": procs, "total_s": total}
 
 
-# --- snapshots --------------------------------------------------------------------------------
+def phase_names(run) -> tuple[dict[int, str], str]:
+    """({type: name} of the run's particle types, where they come from): from the run folder's
+    material include (:data:`MATERIALS`), else the paper's NiAl and Al2O3."""
+    path = Path(run) / MATERIALS
+    if path.is_file():
+        return include_phase_names(path), str(path)
+    return dict(PAPER_PHASE_NAMES), f"the paper's (no {MATERIALS} in the run folder)"
+
 
 # --- snapshots --------------------------------------------------------------------------------
 

@@ -342,7 +342,35 @@ def include_text(table: MaterialTable, source: str | None = None) -> str:
                "    # linear expansion coefficient [1/K], 0 for walls\n")
     for t in types:
         out.append(f"variable mat_name_{t.id} string {t.name}\n")
+    out.append(f'variable {PARTICLE_TYPES_VARIABLE} string "{" ".join(str(t.id) for t in particles)}"'
+               "    # the particle (not wall) types\n")
     return "".join(out)
+
+
+PARTICLE_TYPES_VARIABLE = "mat_particle_types"
+_INCLUDE_NAME = re.compile(r"^variable\s+mat_name_(\d+)\s+string\s+(\S+)", re.M)
+_INCLUDE_PARTICLES = re.compile(rf'^variable\s+{PARTICLE_TYPES_VARIABLE}\s+string\s+"([\d ]*)"', re.M)
+_INCLUDE_TYPES_COMMENT = re.compile(r"^# Atom types: (.*)\.$", re.M)    # includes written before the variable
+
+
+def include_phase_names(path) -> dict[int, str]:
+    """{type: name} of the particle types of an include written by :func:`write_include` (walls
+    left out), read from its ``mat_name_K`` and ``mat_particle_types`` lines; ``ValueError`` when
+    the file is not such an include."""
+    text = Path(path).read_text(errors="replace")
+    names = {int(k): v for k, v in _INCLUDE_NAME.findall(text)}
+    m = _INCLUDE_PARTICLES.search(text)
+    if m:
+        particles = {int(k) for k in m.group(1).split()}
+    else:
+        c = _INCLUDE_TYPES_COMMENT.search(text)
+        particles = ({int(e.split("=")[0]) for e in c.group(1).split(", ") if not e.endswith("(wall)")}
+                     if c else set(names))
+    out = {k: names[k] for k in sorted(particles) if k in names}
+    if not out:
+        raise ValueError(f"{path}: no particle types (mat_name_K lines) found: not an include of "
+                         "`liggghts-sinter materials`")
+    return out
 
 
 def write_include(table_path, out_path) -> MaterialTable:

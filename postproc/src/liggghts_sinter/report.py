@@ -44,11 +44,14 @@ class CycleRun:
     """A cycle run folder with lazily read, cached thermo, snapshot table and snapshots."""
 
     def __init__(self, run, label: str | None = None, every: int = 1, progress: bool = False,
-                 neck_states=None, phase_names=mm.PHASE_NAMES):
+                 neck_states=None, phase_names=None):
         self.path = Path(run)
         cycle.run_file(self.path, cycle.LOG)        # fail early on a missing folder / log
         self.label = label or self.path.name
-        self.every, self.progress, self.neck_states, self.phase_names = every, progress, neck_states, phase_names
+        self.every, self.progress, self.neck_states = every, progress, neck_states
+        # {type: name} of the phases: given, else the run's material include (cycle.phase_names)
+        self.phase_names, self.phase_source = ((phase_names, "given") if phase_names is not None
+                                               else cycle.phase_names(self.path))
 
     @cached_property
     def thermo(self) -> pd.DataFrame:
@@ -350,8 +353,9 @@ def _markdown(run: CycleRun, k: dict, figs: dict, stress: pd.DataFrame | None) -
           f"ρ_rel {_num(k['snapshot_rho_loading'])}; after sintering: step {k['snapshot_step_sintering']}, "
           f"ρ_rel {_num(k['snapshot_rho_sintering'])}). *First densification*: the first thermo row after the end of "
           f"loading with ρ_rel > ρ_rel(end of loading) + {DENSIFICATION_THRESHOLD}. Coordination numbers: Eq. (17)–(18). "
-          "Mixed share: NiAl–Al2O3 contacts / all phase contacts. Contact growth: contacts at the end of sintering / "
-          "after loading.", ""]
+          "Mixed share: contacts between particles of different phases / all phase contacts. Contact growth: "
+          "contacts at the end of sintering / after loading. Phases (atom types): "
+          + ", ".join(f"{t} {n}" for t, n in run.phase_names.items()) + f", from {run.phase_source}.", ""]
     rises = {c[len("contacts_rise_T_C_"):]: v for c, v in k.items() if c.startswith("contacts_rise_T_C_")}
     if rises:
         L += [f"### Temperature at which the contacts of a pair type start to multiply (> +{CONTACT_RISE:.0%} "

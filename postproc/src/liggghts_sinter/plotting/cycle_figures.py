@@ -305,7 +305,8 @@ def plot_specimen(table: pd.DataFrame, path_png) -> None:
     ax2.legend(handles=[Patch(color=PHASE_COLORS.get(n), label=pretty(n)) for n in pd.unique(table.phase)],
                loc="upper right", fontsize=8)
     step = table.attrs.get("step")
-    fig.suptitle("DEM specimen of NiAl–Al$_2$O$_3$ (Fig. 3)" + (f", step {step}" if step is not None else ""))
+    phases = "–".join(pretty(n) for n in pd.unique(table.phase))
+    fig.suptitle(f"DEM specimen of {phases} (Fig. 3)" + (f", step {step}" if step is not None else ""))
     save_figure(fig, path_png)
 
 
