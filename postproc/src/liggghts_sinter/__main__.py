@@ -232,6 +232,12 @@ def _generate(args) -> int:
                                          ("--packer", packer_given)) if on]
             if given:
                 raise ValueError(f"--no-compact makes the loose packing only: {', '.join(given)} need the compaction")
+        elif args.packer == "force-biased":
+            given = [opt for opt, on in (("--liggghts", args.liggghts), ("--np", args.np != 1)) if on]
+            if given:
+                raise ValueError(f"{', '.join(given)} appl{'y' if len(given) > 1 else 'ies'} to --packer liggghts "
+                                 "only: the force-biased packer "
+                                 "runs in this process, without LIGGGHTS")
         args.phi_start = DENSE_PHI_START if args.phi_start is None else args.phi_start
         args.jam_pressure = JAM_PRESSURE if args.jam_pressure is None else args.jam_pressure
         table1 = specimen.table1_phases(materials.load(args.materials))
