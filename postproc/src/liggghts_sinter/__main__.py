@@ -175,7 +175,7 @@ def _generate_arguments(p: argparse.ArgumentParser) -> None:
     from .specimen.generator import DENSE_PACKER, DENSE_PHI_START, JAM_PRESSURE, PACKERS
     p.add_argument("--packer", choices=PACKERS, default=None,
                    help=f"how the specimen is compacted: force-biased (the jammed specimen by the force-biased "
-                        f"algorithm in Python, seconds, A77) or liggghts (the package's lammps/in.generate); default "
+                        f"algorithm of the kernel library, in this process, seconds, A77) or liggghts (the package's lammps/in.generate); default "
                         f"{DENSE_PACKER} with --dense, liggghts for the contraction to --phi and for --dilute")
     p.add_argument("--phi-start", type=PHI, default=None,
                    help=f"with --dense: packing fraction of the first contraction (default {DENSE_PHI_START}, random "

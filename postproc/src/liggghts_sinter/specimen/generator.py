@@ -154,11 +154,19 @@ def run_generate(out_dir, matfile, liggghts=None, phi: float = 0.60, nprocs: int
     return proc
 
 
+# the overlapping pairs' own fabric ratio is printed from this many pairs on (over a few it is noise:
+# 1 or 2 normals give 0 whatever their directions)
+OVERLAP_FABRIC_MIN_PAIRS = 100
+
+
 def _log_checks(log, checks, gap, ncell) -> None:
     """The isotropy and uniformity lines of the generator's output."""
+    n = checks["overlaps"]
+    overlapping = f"{n} overlapping pair{'' if n == 1 else 's'}" + (
+        f", ratio {checks['fabric_ratio_overlaps']:.3f}" if n >= OVERLAP_FABRIC_MIN_PAIRS else "")
     log(f"isotropy: fabric ratio {checks['fabric_ratio']:.3f} over {checks['contacts']} contacts "
-        f"(gap < {gap:g} (ri+rj); coordination {checks['coordination']:.2f}; {checks['overlaps']} overlaps, "
-        f"ratio {checks['fabric_ratio_overlaps']:.3f}), required >= {FABRIC_MIN}: {checks['isotropic']}")
+        f"(gap < {gap:g} (ri+rj); coordination {checks['coordination']:.2f}; {overlapping}), "
+        f"required >= {FABRIC_MIN}: {checks['isotropic']}")
     log(f"uniformity ({ncell}^3 cells): Al2O3 fraction {checks['ceramic_fraction']:.4f}, cells "
         f"{checks['cell_fraction_min']:.3f} .. {checks['cell_fraction_max']:.3f}, std {checks['cell_fraction_std']:.4f} "
         f"(random mixture {checks['random_mixture_std']:.4f}; band +-{checks['band']:.3f}): {checks['uniform']}")
