@@ -189,3 +189,24 @@ run 10000
     np.testing.assert_allclose(resumed.neck, ref_rows.neck, rtol=1e-12)
     np.testing.assert_allclose(resumed.uv, ref_rows.uv, rtol=1e-12)
     np.testing.assert_allclose(resumed.u, ref_rows.u, rtol=1e-12)
+
+
+def test_a_restart_of_another_contact_model_is_refused(tmp_path):
+    """A restart file's contact histories read by a pair style with another number of history
+    values (here Hertz's 3 shear values against the sinter model's 10): LIGGGHTS' fix
+    contact/history stops with one ERROR, not the values read into the wrong slots."""
+    from harness import materials, run_liggghts
+    tp = TwoParticle(steps=2000, every=1000)
+    run_liggghts(patch(tp.script(), "run 2000", "run 1000\nwrite_restart state.restart"), tmp_path, variables=NIAL_D0)
+    second = ("read_restart state.restart\nnewton off\ncommunicate single vel yes\nneighbor 5e-7 bin\n"
+              "neigh_modify delay 0\n" + materials()) + f"""
+pair_style gran model hertz tangential history
+pair_coeff * *
+fix integr all nve/sphere
+timestep {tp.dt}
+run 10
+"""
+    run = run_liggghts(second, tmp_path, variables=NIAL_D0, expect_fail=True)
+    lines = [line for line in run.stdout.splitlines() if line.startswith("ERROR")]
+    assert len(lines) == 1, run.tail()
+    assert "saved simulation state used different contact history model - can not restart" in lines[0], lines[0]
