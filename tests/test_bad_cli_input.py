@@ -101,6 +101,8 @@ CASES = {
                         ["argument --out", "exists and is not a folder"]),
     "loop-out-under-a-file": (lambda p: ["loop", str(dataset(p)), "--out", str(p / "ds" / "dataset.toml" / "o"), *QUICK],
                               ["argument --out", "is a file, so no folder can be made in it"]),
+    "loop-a-csv": (lambda p: ["loop", str(ALUMINA_DS / "alumina_5Cpm.csv"), "--out", str(p / "o"), *QUICK],
+                   ["alumina_5Cpm.csv: a data file, not the dataset description", "[[curve]]", "docs/loop-data.md"]),
     "loop-liggghts-missing": (lambda p: loop(dataset(p), p, "--liggghts", "build/nope/liggghts"),
                               ["argument --liggghts", "no such file", "--dem-confirm 0 skips it"]),
     "loop-liggghts-without-dem": (lambda p: loop(dataset(p), p, "--liggghts", shutil.which("true"), "--dem-seeds", "5", *QUICK),

@@ -334,9 +334,13 @@ def column_values(path, column: str, texts, spec: Num) -> np.ndarray:
 
 
 # --- TOML files ---------------------------------------------------------------------------------
-def read_toml(path, what: str) -> dict:
+DATA_SUFFIXES = (".csv", ".tsv", ".txt", ".dat")     # data files, given where a description belongs
+
+
+def read_toml(path, what: str, hint: str = "") -> dict:
     """A TOML file the user wrote (a UTF-8 byte-order mark dropped); ValueError naming the file for
-    a folder, a missing, unreadable, binary or invalid file."""
+    a folder, a missing, unreadable, binary or invalid file; ``hint``: how to write one, added when
+    a data file (:data:`DATA_SUFFIXES`) is given instead."""
     import tomllib
     from pathlib import Path
     path = Path(path)
@@ -353,6 +357,8 @@ def read_toml(path, what: str) -> dict:
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
+        if path.suffix.lower() in DATA_SUFFIXES:
+            raise ValueError(f"{path}: a data file, not the {what} (a .toml file)" + (f": {hint}" if hint else "")) from None
         raise ValueError(f"{path}: not valid TOML: {exc}") from None
 
 

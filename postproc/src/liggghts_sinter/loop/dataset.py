@@ -149,7 +149,9 @@ def _meanings(keys: dict) -> dict:
 def load_dataset(path) -> Dataset:
     """Read and check a dataset description and every curve it names (``ValueError`` / ReadError)."""
     path = Path(path)
-    doc = schema.read_toml(path, "dataset description")
+    doc = schema.read_toml(path, "dataset description",
+                           hint="write a dataset.toml that names this file as a [[curve]] with its columns and "
+                                "units (docs/loop-data.md; e.g. examples/measured/alumina/dataset.toml)")
     extra = [k for k in doc if k not in ("dataset", "curve")]
     if extra or "dataset" not in doc or "curve" not in doc:
         raise ValueError(f"{path}: needs a [dataset] table and [[curve]] entries"
