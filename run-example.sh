@@ -30,7 +30,7 @@ t_specimen=0
 if [ ! -f "$spec/dense.data" ]; then
   echo "== specimen (Table 1, scale $scale, seed $seed$([ "$dense" = 1 ] && echo ", dense")) -> $spec"
   packing=(--np "$np" --liggghts "$liggghts")          # the loose start: compacted by LIGGGHTS
-  [ "$dense" = 1 ] && packing=(--dense)                 # the force-biased packer, in Python (A77)
+  [ "$dense" = 1 ] && packing=(--dense)                 # the force-biased packer, no LIGGGHTS (A77)
   "$py" -m liggghts_sinter generate --out "$spec" --scale "$scale" --seed "$seed" --mass-scale 1e10 \
       --materials "$materials" "${packing[@]}"
   t_specimen=$(( $(date +%s) - job_start ))

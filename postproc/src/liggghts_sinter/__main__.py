@@ -175,8 +175,9 @@ def _generate_arguments(p: argparse.ArgumentParser) -> None:
     from .specimen.generator import DENSE_PACKER, DENSE_PHI_START, JAM_PRESSURE, PACKERS
     p.add_argument("--packer", choices=PACKERS, default=None,
                    help=f"how the specimen is compacted: force-biased (the jammed specimen by the force-biased "
-                        f"algorithm of the kernel library, in this process, seconds, A77) or liggghts (the package's lammps/in.generate); default "
-                        f"{DENSE_PACKER} with --dense, liggghts for the contraction to --phi and for --dilute")
+                        f"algorithm of the kernel library, in this process, seconds, A77) or liggghts (the "
+                        f"package's lammps/in.generate); default {DENSE_PACKER} with --dense, liggghts for the "
+                        f"contraction to --phi and for --dilute")
     p.add_argument("--phi-start", type=PHI, default=None,
                    help=f"with --dense: packing fraction of the first contraction (default {DENSE_PHI_START}, random "
                         "close packing of equal spheres, below the jamming point of any size mixture)")
@@ -236,8 +237,7 @@ def _generate(args) -> int:
             given = [opt for opt, on in (("--liggghts", args.liggghts), ("--np", args.np != 1)) if on]
             if given:
                 raise ValueError(f"{', '.join(given)} appl{'y' if len(given) > 1 else 'ies'} to --packer liggghts "
-                                 "only: the force-biased packer "
-                                 "runs in this process, without LIGGGHTS")
+                                 "only: the force-biased packer runs in this process, without LIGGGHTS")
         args.phi_start = DENSE_PHI_START if args.phi_start is None else args.phi_start
         args.jam_pressure = JAM_PRESSURE if args.jam_pressure is None else args.jam_pressure
         table1 = specimen.table1_phases(materials.load(args.materials))
