@@ -32,7 +32,8 @@ LOG, PARTICLES, CONTACTS = "log.lammps", "particles.dump", "contacts.dump"
 MATERIALS = "materials.in"      # the run's material include (run-example.sh and the README copy it there)
 
 __all__ = [
-    "LOG", "PARTICLES", "CONTACTS", "MATERIALS", "STEPS_LEFT", "CONTACT_COUNT_PREFIX", "contact_count_columns", "THERMO_NAMES",
+    "LOG", "PARTICLES", "CONTACTS", "MATERIALS", "STEPS_LEFT", "CONTACT_COUNT_PREFIX", "BOND_COUNT_PREFIX",
+    "contact_count_columns", "pair_count_columns", "THERMO_NAMES",
     "THERMO_UNITS", "CYCLE_CONTACT_COLUMNS",
     "STAGE_NAMES", "SINTERING_STAGES", "PARTICLE_COLUMNS",
     "run_file", "short_thermo_name", "friendly_thermo", "read_cycle_thermo", "thermo_series",
@@ -41,28 +42,40 @@ __all__ = [
 ]
 
 
+#: prefixes of the thermo columns that count, per pair of types I <= J, the contacts (n_IJ) and the
+#: bonds (eq_IJ); in.cycle writes them for every pair of its mat_ntypes (>= 2) types
+CONTACT_COUNT_PREFIX, BOND_COUNT_PREFIX = "n_", "eq_"
+_REQUIRED_PAIRS = ("11", "12", "22")
+
 #: thermo header name -> short name. The only place that knows the log's column names.
 THERMO_NAMES = {
     "Step": "step", "v_stage": "stage", "v_time": "time", "v_T_C": "T_C",
-    "v_p_set": "p_set", "v_p_zz": "p_zz", "v_rho_rel": "rho_rel", "v_rho_theo": "rho_theo",
-    "v_Lz": "Lz", "v_n_11": "n_11", "v_n_12": "n_12", "v_n_22": "n_22",
-    "v_eq_11": "eq_11", "v_eq_12": "eq_12", "v_eq_22": "eq_22",
+    "v_p_set": "p_set", "v_p_zz": "p_zz", "v_rho_rel": "rho_rel", "v_rho_theo": "rho_theo", "v_Lz": "Lz",
+    **{f"v_{p}{ij}": f"{p}{ij}" for p in (CONTACT_COUNT_PREFIX, BOND_COUNT_PREFIX) for ij in _REQUIRED_PAIRS},
     "v_ke_el": "ke_el", "v_progress": "progress", "CPULeft": "cpu_left",
 }
 #: in.cycle's estimate of the steps the rest of the cycle needs (v_stepleft; the ETA of watch)
 STEPS_LEFT = "stepleft"
+#: units of the short names; the pair counts of every pair (pair_count_columns) are "1"
 THERMO_UNITS = {
     "step": "1", "stage": "1", "time": "s", "time_min": "min", "T_C": "degC", "p_set": "Pa",
     "p_zz": "Pa", "rho_rel": "1", "rho_theo": "kg/m^3", "Lz": "m", "ke_el": "1", "progress": "1",
-    "cpu_left": "s", **{f"{k}_{p}": "1" for k in ("n", "eq") for p in ("11", "12", "22")},
+    "cpu_left": "s",
 }
-#: prefix of the thermo columns that count contacts per pair of types (n_11, n_12, ...)
-CONTACT_COUNT_PREFIX = "n_"
+
+
+def _pair_columns(names, prefix: str) -> list[str]:
+    return [c for c in names if str(c).startswith(prefix) and str(c)[len(prefix):].isdigit()]
 
 
 def contact_count_columns(names) -> list[str]:
     """The contact-count columns (n_IJ) among thermo column names."""
-    return [c for c in names if c.startswith(CONTACT_COUNT_PREFIX) and c[len(CONTACT_COUNT_PREFIX):].isdigit()]
+    return _pair_columns(names, CONTACT_COUNT_PREFIX)
+
+
+def pair_count_columns(names) -> list[str]:
+    """The per-pair count columns, contacts (n_IJ) and bonds (eq_IJ), among thermo column names."""
+    return _pair_columns(names, CONTACT_COUNT_PREFIX) + _pair_columns(names, BOND_COUNT_PREFIX)
 
 
 #: stage codes of the cycle (v_stage)
@@ -118,7 +131,7 @@ def friendly_thermo(thermo: pd.DataFrame, source="thermo") -> pd.DataFrame:
     df["stage"] = np.rint(df.stage.to_numpy(dtype=float)).astype(np.int64)
     df["step"] = df.step.astype(np.int64)
     df["time_min"] = df.time / 60.0
-    df.attrs["units"] = {c: u for c, u in THERMO_UNITS.items() if c in df}
+    df.attrs["units"] = {**{c: u for c, u in THERMO_UNITS.items() if c in df}, **{c: "1" for c in pair_count_columns(df.columns)}}
     return df
 
 
