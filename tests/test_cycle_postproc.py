@@ -138,6 +138,11 @@ def test_thermo_friendly_names_and_series(run):
     assert {"step", "stage", "time", "T_C", "p_set", "p_zz", "rho_rel", "rho_theo", "Lz", "n_11", "n_12",
             "n_22", "eq_11", "eq_12", "eq_22", "ke_el", "progress", "cpu_left", "time_min", "run"} <= set(th.columns)
     assert len(th) == 11 + 4 * 11               # each block repeats the boundary step
+    assert th.attrs["units"]["eq_12"] == "1" and th.attrs["units"]["rho_theo"] == "kg/m^3"
+    # a table of three types: the counts of every pair are found, with their unit
+    names = ["n_11", "n_13", "eq_33", "n_x", "neck", "rho_rel"]
+    assert cycle.contact_count_columns(names) == ["n_11", "n_13"]
+    assert cycle.pair_count_columns(names) == ["n_11", "n_13", "eq_33"]
     s = cycle.thermo_series(th)
     assert len(s) == 51 and s.step.is_monotonic_increasing
     assert s.set_index("step").stage[1000] == 1    # boundary step belongs to the stage that ended there
