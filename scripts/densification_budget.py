@@ -71,7 +71,7 @@ def budget(run: Path, label: str) -> list[dict]:
         sf = union_volume_fraction(p[["x", "y", "z"]].to_numpy(), p.radius.to_numpy(), box)
         t = th.loc[step]
         n = cycle.contact_count_columns(th.columns)
-        eq = [k for k in cycle.pair_count_columns(th.columns) if k not in n]
+        eq = cycle.bond_count_columns(th.columns)
         row = dict(run=label, stage=cycle.STAGE_NAMES.get(stage, stage), step=step, T_C=float(t.T_C),
                    rho_rel_eq15=float(t.rho_rel), solid_fraction=sf.fraction, solid_fraction_err=sf.stderr,
                    counted_twice=float(t.rho_rel) - sf.fraction,

@@ -33,7 +33,7 @@ MATERIALS = "materials.in"      # the run's material include (run-example.sh and
 
 __all__ = [
     "LOG", "PARTICLES", "CONTACTS", "MATERIALS", "STEPS_LEFT", "CONTACT_COUNT_PREFIX", "BOND_COUNT_PREFIX",
-    "contact_count_columns", "pair_count_columns", "THERMO_NAMES",
+    "contact_count_columns", "bond_count_columns", "pair_count_columns", "THERMO_NAMES",
     "THERMO_UNITS", "CYCLE_CONTACT_COLUMNS",
     "STAGE_NAMES", "SINTERING_STAGES", "PARTICLE_COLUMNS",
     "run_file", "short_thermo_name", "friendly_thermo", "read_cycle_thermo", "thermo_series",
@@ -73,9 +73,14 @@ def contact_count_columns(names) -> list[str]:
     return _pair_columns(names, CONTACT_COUNT_PREFIX)
 
 
+def bond_count_columns(names) -> list[str]:
+    """The bond-count columns (eq_IJ) among thermo column names."""
+    return _pair_columns(names, BOND_COUNT_PREFIX)
+
+
 def pair_count_columns(names) -> list[str]:
     """The per-pair count columns, contacts (n_IJ) and bonds (eq_IJ), among thermo column names."""
-    return _pair_columns(names, CONTACT_COUNT_PREFIX) + _pair_columns(names, BOND_COUNT_PREFIX)
+    return contact_count_columns(names) + bond_count_columns(names)
 
 
 #: stage codes of the cycle (v_stage)
